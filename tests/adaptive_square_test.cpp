@@ -86,17 +86,20 @@ TEST(AdaptiveSquare, HandWorkedVerticalLineTwoLevels) {
   // Partial: first level the top and bottom edge midpoints and the centre (7);
   // second level, in the left half, the midpoints of the three horizontal
   // half-edges (one of them between a cast centre and a filled edge midpoint)
-  // and the two left cells' centres (12).
+  // and the two left cells' centres, which are white and so disagree with the
+  // filled (black) interior midpoints (2,1) and (2,3) beside them: those two
+  // are cast too (14). Only a sample can tell that the boundary does not bend
+  // across the edge between (2,0) and (2,2).
   Image img = [](double x, double) { return sample(x < 1.5 ? kWhite : kBlack); };
   auto off = sampleImage(img, 4, 4, Subdivision::Off);
   auto full = sampleImage(img, 4, 4, Subdivision::Full);
   auto part = sampleImage(img, 4, 4, Subdivision::Partial);
   EXPECT_EQ(off.raysCast, 25);
   EXPECT_EQ(full.raysCast, 18);
-  EXPECT_EQ(part.raysCast, 12);
-  for (auto [x, y] : {std::pair{1, 0}, {1, 1}, {1, 2}, {1, 3}, {1, 4}, {2, 0}, {2, 2}, {2, 4}})
+  EXPECT_EQ(part.raysCast, 14);
+  for (auto [x, y] : {std::pair{1, 0}, {1, 1}, {1, 2}, {1, 3}, {1, 4}, {2, 0}, {2, 1}, {2, 2}, {2, 3}, {2, 4}})
     EXPECT_TRUE(part.wasCast(x, y)) << x << "," << y;
-  for (auto [x, y] : {std::pair{0, 2}, {4, 2}, {3, 1}, {2, 1}, {0, 1}})
+  for (auto [x, y] : {std::pair{0, 2}, {4, 2}, {3, 1}, {3, 3}, {0, 1}})
     EXPECT_FALSE(part.wasCast(x, y)) << x << "," << y;
   EXPECT_EQ(countFar(part, off, 0.0f), 0);
   EXPECT_EQ(countFar(full, off, 0.0f), 0);
@@ -132,10 +135,12 @@ TEST(AdaptiveSquare, FullRefinesOnlyCellsWithFourCastCorners) {
   EXPECT_EQ(full.at(4, 2).rgba, kWhite);
   for (int y = 0; y <= 4; ++y)
     for (int x = 5; x <= 7; ++x) EXPECT_FALSE(full.wasCast(x, y)) << x << "," << y;
-  // Partial decides (4,2) from its edge's two (outside) ends: not cast, the
-  // bulge across the edge is missed in both cells alike.
+  // Partial: the edge's two (outside) ends agree, but the left cell's cast
+  // centre (2,2) is inside and disagrees with the filled (4,2), which is
+  // therefore cast, and the bulge across the edge is found.
   auto part = sampleImage(img, 8, 4, Subdivision::Partial);
-  EXPECT_FALSE(part.wasCast(4, 2));
+  ASSERT_TRUE(part.wasCast(4, 2));
+  EXPECT_EQ(part.at(4, 2).rgba, kWhite);
 }
 
 // ---------------------------------------------------------------------------

@@ -148,6 +148,29 @@ class Sampler {
         const int c[4] = {sq_.index(x, y), sq_.index(x + s, y), sq_.index(x, y + s), sq_.index(x + s, y + s)};
         if (anyPair(c, [&](int a, int b) { return varies(a, b); })) take(x + h, y + h);
       }
+    fillLevel(sq_, s);  // the midpoints' filled values, to compare against the centres
+    for (int y = h; y < n; y += s)
+      for (int x = h; x < n; x += s)
+        if (isCast(sq_.index(x, y))) castDisagreeingInteriorMidpoints(x, y, h);
+  }
+
+  // A cast centre tells something its cell's edges could not: a boundary
+  // that enters the cell between two agreeing corners (a thin feature, or a
+  // silhouette nearly tangent to the edge). Each edge midpoint of the cell
+  // that is not on the square's border and whose filled value disagrees with
+  // the centre is cast too, so the edge positions around it are compared at
+  // the next level instead of being left to interpolation (which draws the
+  // missed crossing as a streak along the edge). Border midpoints are left
+  // to the edge's own rule, so that neighbouring squares still sample a
+  // shared edge identically.
+  void castDisagreeingInteriorMidpoints(int cx, int cy, int h) {
+    const int n = sq_.side, centre = sq_.index(cx, cy);
+    const int mid[4][2] = {{cx, cy - h}, {cx, cy + h}, {cx - h, cy}, {cx + h, cy}};
+    for (const auto& m : mid) {
+      if (m[0] <= 0 || m[0] >= n || m[1] <= 0 || m[1] >= n) continue;
+      const int i = sq_.index(m[0], m[1]);
+      if (!isCast(i) && differ(i, centre)) take(m[0], m[1]);
+    }
   }
 
  private:
