@@ -69,26 +69,30 @@ void fillLevel(AdaptiveSquare& sq, int s) {
     }
 }
 
-class Sampler {
- public:
-  Sampler(AdaptiveSquare& sq, float threshold, bool useSurfaces,
-          const std::function<SquareSample(int, int)>& cast)
-      : sq_(sq), threshold_(threshold), useSurfaces_(useSurfaces), castFn_(cast) {}
+}  // namespace
 
-  // Memoized: a position shared by several cells or edges is cast once.
-  void take(int x, int y) {
+// The decisions of both subdivision rules on one square's values. Positions
+// chosen are collected as wanted (cast later, all of a round at once): within
+// a round a decision reads only positions cast in earlier rounds, so the
+// result does not depend on when the rays are actually cast.
+class Decisions {
+ public:
+  Decisions(AdaptiveSquare& sq, std::vector<int>& wanted, std::vector<std::uint8_t>& isWanted, float threshold,
+            bool useSurfaces)
+      : sq_(sq), wanted_(wanted), isWanted_(isWanted), threshold_(threshold), useSurfaces_(useSurfaces) {}
+
+  void want(int x, int y) {
     std::size_t i = std::size_t(sq_.index(x, y));
-    if (sq_.cast[i]) return;
-    sq_.values[i] = castFn_(x, y);
-    sq_.cast[i] = 1;
-    ++sq_.raysCast;
+    if (sq_.cast[i] || isWanted_[i]) return;
+    isWanted_[i] = 1;
+    wanted_.push_back(int(i));
   }
 
   bool isCast(int i) const { return sq_.cast[std::size_t(i)] != 0; }
   bool differ(int a, int b) const {
     return samplesDiffer(sq_.values[std::size_t(a)], sq_.values[std::size_t(b)], threshold_, useSurfaces_);
   }
-  // Partial subdivision's pair test (see refinePartial).
+  // Partial subdivision's pair test (see partialLevel).
   bool varies(int a, int b) const { return (isCast(a) || isCast(b)) && differ(a, b); }
 
   // Conventional subdivision at step s: a cell whose four corners were cast
@@ -96,18 +100,18 @@ class Sampler {
   // coarse level only the sub-cells of subdivided cells have four cast
   // corners (a centre is cast only by its own cell), so this is the usual
   // recursion, level by level.
-  void refineFull(int s) {
+  void fullLevel(int s) {
     const int n = sq_.side, h = s / 2;
     for (int y = 0; y < n; y += s)
       for (int x = 0; x < n; x += s) {
         const int c[4] = {sq_.index(x, y), sq_.index(x + s, y), sq_.index(x, y + s), sq_.index(x + s, y + s)};
         if (!(isCast(c[0]) && isCast(c[1]) && isCast(c[2]) && isCast(c[3]))) continue;
         if (!anyPair(c, [&](int a, int b) { return differ(a, b); })) continue;
-        take(x + h, y);
-        take(x, y + h);
-        take(x + s, y + h);
-        take(x + h, y + s);
-        take(x + h, y + h);
+        want(x + h, y);
+        want(x, y + h);
+        want(x + s, y + h);
+        want(x + h, y + s);
+        want(x + h, y + h);
       }
   }
 
@@ -118,7 +122,9 @@ class Sampler {
   //     value, i.e. what the image would show there);
   //   * an edge's midpoint is cast when the edge's two ends vary;
   //   * a cell's centre is cast when any of the six pairs of its corners
-  //     varies ("any samples within the square vary").
+  //     varies ("any samples within the square vary");
+  //   * then (interiorMidpoints) an edge midpoint inside the square whose
+  //     filled value disagrees with a cast centre beside it.
   // A pair of two filled positions is never compared: both values are
   // interpolations of coarser samples whose differences were already acted
   // on at the coarser level, and comparing them would refine uniform regions
@@ -130,28 +136,24 @@ class Sampler {
   // split, or the boundary there is left to interpolation. With cast-cast
   // pairs only, a disc of radius 18 in a 64-square sampled from a coarse step
   // of 16 ends with 44 positions off by more than 0.5 from the fully cast
-  // image; with this rule 0, at 297 rays against Full's 569 (measured while
-  // developing this module).
-  // An edge's decisions depend only on the positions along that edge, so two
-  // squares sharing an edge cast and fill it identically (no seams), and
-  // neighbouring cells inside a square agree on their shared edges.
-  void refinePartial(int s) {
+  // image; with this rule 0 (measured while developing this module).
+  // An edge of the square's border is decided by the positions along that
+  // edge alone, so two squares sharing an edge cast and fill it identically
+  // (no seams), and neighbouring cells inside a square agree on their shared
+  // edges.
+  void partialLevel(int s) {
     const int n = sq_.side, h = s / 2;
     for (int y = 0; y <= n; y += s)
       for (int x = 0; x < n; x += s)
-        if (varies(sq_.index(x, y), sq_.index(x + s, y))) take(x + h, y);
+        if (varies(sq_.index(x, y), sq_.index(x + s, y))) want(x + h, y);
     for (int y = 0; y < n; y += s)
       for (int x = 0; x <= n; x += s)
-        if (varies(sq_.index(x, y), sq_.index(x, y + s))) take(x, y + h);
+        if (varies(sq_.index(x, y), sq_.index(x, y + s))) want(x, y + h);
     for (int y = 0; y < n; y += s)
       for (int x = 0; x < n; x += s) {
         const int c[4] = {sq_.index(x, y), sq_.index(x + s, y), sq_.index(x, y + s), sq_.index(x + s, y + s)};
-        if (anyPair(c, [&](int a, int b) { return varies(a, b); })) take(x + h, y + h);
+        if (anyPair(c, [&](int a, int b) { return varies(a, b); })) want(x + h, y + h);
       }
-    fillLevel(sq_, s);  // the midpoints' filled values, to compare against the centres
-    for (int y = h; y < n; y += s)
-      for (int x = h; x < n; x += s)
-        if (isCast(sq_.index(x, y))) castDisagreeingInteriorMidpoints(x, y, h);
   }
 
   // A cast centre tells something its cell's edges could not: a boundary
@@ -162,15 +164,21 @@ class Sampler {
   // the next level instead of being left to interpolation (which draws the
   // missed crossing as a streak along the edge). Border midpoints are left
   // to the edge's own rule, so that neighbouring squares still sample a
-  // shared edge identically.
-  void castDisagreeingInteriorMidpoints(int cx, int cy, int h) {
-    const int n = sq_.side, centre = sq_.index(cx, cy);
-    const int mid[4][2] = {{cx, cy - h}, {cx, cy + h}, {cx - h, cy}, {cx + h, cy}};
-    for (const auto& m : mid) {
-      if (m[0] <= 0 || m[0] >= n || m[1] <= 0 || m[1] >= n) continue;
-      const int i = sq_.index(m[0], m[1]);
-      if (!isCast(i) && differ(i, centre)) take(m[0], m[1]);
-    }
+  // shared edge identically. Needs the level's centres cast and its
+  // midpoints filled.
+  void interiorMidpoints(int s) {
+    const int n = sq_.side, h = s / 2;
+    for (int cy = h; cy < n; cy += s)
+      for (int cx = h; cx < n; cx += s) {
+        const int centre = sq_.index(cx, cy);
+        if (!isCast(centre)) continue;
+        const int mid[4][2] = {{cx, cy - h}, {cx, cy + h}, {cx - h, cy}, {cx + h, cy}};
+        for (const auto& m : mid) {
+          if (m[0] <= 0 || m[0] >= n || m[1] <= 0 || m[1] >= n) continue;
+          const int i = sq_.index(m[0], m[1]);
+          if (!isCast(i) && differ(i, centre)) want(m[0], m[1]);
+        }
+      }
   }
 
  private:
@@ -183,12 +191,11 @@ class Sampler {
   }
 
   AdaptiveSquare& sq_;
+  std::vector<int>& wanted_;
+  std::vector<std::uint8_t>& isWanted_;
   float threshold_;
   bool useSurfaces_;
-  const std::function<SquareSample(int, int)>& castFn_;
 };
-
-}  // namespace
 
 bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces) {
   if (useSurfaces && a.surfaces != b.surfaces) return true;
@@ -197,32 +204,76 @@ bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold
   return false;
 }
 
+SquareRefinement::SquareRefinement(int side, int coarse, Subdivision mode, float threshold, bool useSurfaces)
+    : mode_(mode), threshold_(threshold), useSurfaces_(useSurfaces), step_(coarse) {
+  checkSteps(side, coarse);
+  sq_.side = side;
+  const std::size_t count = std::size_t(side + 1) * std::size_t(side + 1);
+  sq_.values.assign(count, SquareSample{});
+  sq_.cast.assign(count, 0);
+  isWanted_.assign(count, 0);
+  const int start = mode == Subdivision::Off ? 1 : coarse;
+  Decisions d = decisions();
+  for (int y = 0; y <= side; y += start)
+    for (int x = 0; x <= side; x += start) d.want(x, y);
+}
+
+Decisions SquareRefinement::decisions() { return Decisions(sq_, wanted_, isWanted_, threshold_, useSurfaces_); }
+
+void SquareRefinement::supply(std::span<const SquareSample> samples) {
+  if (samples.size() != wanted_.size())
+    throw std::invalid_argument("adaptive square: expected " + std::to_string(wanted_.size()) + " samples, got " +
+                                std::to_string(samples.size()));
+  for (std::size_t k = 0; k < wanted_.size(); ++k) {
+    std::size_t i = std::size_t(wanted_[k]);
+    sq_.values[i] = samples[k];
+    sq_.cast[i] = 1;
+    isWanted_[i] = 0;
+  }
+  sq_.raysCast += int(wanted_.size());
+  wanted_.clear();
+  advance();
+}
+
+// Level by level from the coarse step: decide the step-s/2 positions from the
+// s-lattice (partial subdivision then adds the interior midpoints that
+// disagree with the new centres), fill those not cast so that the next level
+// can compare them. Rounds that want nothing are passed through.
+void SquareRefinement::advance() {
+  if (mode_ == Subdivision::Off) return;
+  while (wanted_.empty() && step_ >= 2) {
+    Decisions d = decisions();
+    switch (next_) {
+      case Round::Level:
+        if (mode_ == Subdivision::Full) d.fullLevel(step_);
+        else d.partialLevel(step_);
+        next_ = mode_ == Subdivision::Partial ? Round::Midpoints : Round::Fill;
+        break;
+      case Round::Midpoints:
+        fillLevel(sq_, step_);  // the midpoints' filled values, to compare against the centres
+        d.interiorMidpoints(step_);
+        next_ = Round::Fill;
+        break;
+      case Round::Fill:
+        fillLevel(sq_, step_);
+        step_ /= 2;
+        next_ = Round::Level;
+        break;
+    }
+  }
+}
+
 AdaptiveSquare sampleSquare(int side, int coarse, Subdivision mode, float threshold, bool useSurfaces,
                             const std::function<SquareSample(int x, int y)>& cast) {
-  checkSteps(side, coarse);
   if (!cast) throw std::invalid_argument("adaptive square: no cast function");
-  AdaptiveSquare sq;
-  sq.side = side;
-  const std::size_t count = std::size_t(side + 1) * std::size_t(side + 1);
-  sq.values.assign(count, SquareSample{});
-  sq.cast.assign(count, 0);
-  Sampler sampler(sq, threshold, useSurfaces, cast);
-
-  const int start = mode == Subdivision::Off ? 1 : coarse;
-  for (int y = 0; y <= side; y += start)
-    for (int x = 0; x <= side; x += start) sampler.take(x, y);
-  if (mode == Subdivision::Off) return sq;
-
-  // Level by level: decide and cast the step-s/2 positions from the
-  // s-lattice, then fill those not cast so the next level can compare them.
-  for (int s = coarse; s >= 2; s /= 2) {
-    if (mode == Subdivision::Full)
-      sampler.refineFull(s);
-    else
-      sampler.refinePartial(s);
-    fillLevel(sq, s);
+  SquareRefinement r(side, coarse, mode, threshold, useSurfaces);
+  std::vector<SquareSample> samples;
+  while (!r.complete()) {
+    samples.clear();
+    for (int i : r.wanted()) samples.push_back(cast(i % (side + 1), i / (side + 1)));
+    r.supply(samples);
   }
-  return sq;
+  return std::move(r).result();
 }
 
 void interpolateUncast(AdaptiveSquare& square, int coarse) {

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <limits>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include <glm/vec4.hpp>
@@ -57,11 +58,48 @@ struct AdaptiveSquare {
 // or (useSurfaces) their surface codes differ.
 bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces);
 
+class Decisions;
+
+// Adaptive sampling of one square as rounds: the positions to cast next,
+// chosen from the samples of the rounds before. For callers that cast a
+// round's rays elsewhere (with slabs, every slab casts the same positions and
+// a compositor composites them before the next round is chosen). The
+// coarse lattice is the first round; each level takes one round (full
+// subdivision) or two (partial: edges and centres, then the interior
+// midpoints that disagree with the centres).
+class SquareRefinement {
+ public:
+  // Arguments as for sampleSquare.
+  SquareRefinement(int side, int coarse, Subdivision mode, float threshold, bool useSurfaces);
+  // Positions to cast now, as indices into the square's values (y * (side+1) + x).
+  const std::vector<int>& wanted() const { return wanted_; }
+  bool complete() const { return wanted_.empty(); }
+  // The samples of wanted(), in its order; then the next round is chosen.
+  void supply(std::span<const SquareSample> samples);
+  const AdaptiveSquare& square() const { return sq_; }  // every position filled once complete
+  AdaptiveSquare result() && { return std::move(sq_); }
+
+ private:
+  enum class Round { Level, Midpoints, Fill };
+  Decisions decisions();
+  void advance();
+
+  AdaptiveSquare sq_;
+  Subdivision mode_;
+  float threshold_;
+  bool useSurfaces_;
+  int step_;
+  Round next_ = Round::Level;
+  std::vector<int> wanted_;
+  std::vector<std::uint8_t> isWanted_;
+};
+
 // `side`: square size in finest-step units, a power of two (64 for a 64-pixel
 // square sampled down to every pixel, 16 for the same square down to every
 // 4th pixel). `coarse`: the initial step in finest-step units, a power of two,
 // 1 <= coarse <= side. cast(x, y) returns the sample at finest-step position
 // (x, y), 0 <= x, y <= side; it is called at most once per position.
+// (SquareRefinement's rounds, each cast as it comes.)
 // Throws std::invalid_argument on a bad side or coarse, or an empty `cast`.
 AdaptiveSquare sampleSquare(int side, int coarse, Subdivision mode, float threshold, bool useSurfaces,
                             const std::function<SquareSample(int x, int y)>& cast);
