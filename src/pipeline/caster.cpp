@@ -32,6 +32,11 @@ class Caster {
           if (a.unit >= 0 && a.frame == spec_.frame) cast(a.unit);
           break;
         }
+        case msg::Type::CastPositions: {
+          auto c = msg::decode<msg::CastPositions>(e.bytes);
+          if (c.frame == spec_.frame) castRound(e.from, c.unit, c.round, c.positions);
+          break;
+        }
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -49,6 +54,7 @@ class Caster {
   }
 
   void cast(int unit) {
+    if (spec_.refinesOnCompositors(map_.slabs)) return castFirstRound(unit);
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     RenderStats stats;
@@ -81,20 +87,42 @@ class Caster {
   // no seams), sampled coarsely and refined where samples differ.
   AdaptiveSquare sampleAdaptively(const SampleRect& rect, RenderStats& stats) {
     const int s = grid_.spacing;
-    const int side = std::max(1, kSquarePixels / s);
-    const int coarse = std::clamp(spec_.adaptiveFrom / s, 1, side);
-    const bool codes = spec_.options.mode == "iso";
+    const SquareSampling q = squareSampling(spec_);
     auto castAt = [&](int x, int y) {
-      RaySegment r = frame_->cast((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats);
-      return SquareSample{r.rgba, r.surfaces, r.start, r.depth, r.value};
+      return sampleOf(frame_->cast((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats));
     };
-    return sampleSquare(side, coarse, spec_.adaptive == 1 ? Subdivision::Full : Subdivision::Partial,
-                        spec_.threshold, codes, castAt);
+    return sampleSquare(q.side, q.coarse, q.mode, q.threshold, q.surfaces, castAt);
   }
-  static RaySegment segmentOf(const SquareSample& q) {
-    RaySegment r;
-    r.rgba = q.rgba, r.surfaces = q.surfaces, r.start = q.start, r.depth = q.depth, r.value = q.value;
-    return r;
+  // The square's first round (its coarse lattice) goes to the square's
+  // refiner; the master hears of it as of any unit, so that it hands out the
+  // next one while the compositor decides on the rest of this one.
+  void castFirstRound(int unit) {
+    const SquareRefinement first = squareSampling(spec_).start();
+    const SampleRect& rect = units_.at(unit);
+    msg::CastCost cost = castRound(map_.compositor(bandOfRow(grid_, rect.y0, map_.compositors)), unit, 0,
+                                   first.wanted());
+    msg::UnitDone d{spec_.frame, unit, slab_, cost.seconds, cost.rays, cost.samples, cost.skipped, cost.early};
+    t_.send(node_, NodeMap::kMaster, wire::encode(d));
+  }
+
+  // Cast positions of a square (indices into its (side+1)^2 grid) and send
+  // the segments to `refiner`.
+  template <class Positions>
+  msg::CastCost castRound(int refiner, int unit, int round, const Positions& positions) {
+    auto t0 = Clock::now();
+    const SampleRect& rect = units_.at(unit);
+    const int s = grid_.spacing, row = std::max(1, kSquarePixels / s) + 1;
+    RenderStats stats;
+    msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
+    out.segments.reserve(positions.size());
+    for (int i : positions)
+      out.segments.push_back(frame_->cast((rect.x0 + i % row) * double(s) + 0.5, (rect.y0 + i / row) * double(s) + 0.5,
+                                          stats));
+    if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
+    out.cost = {std::chrono::duration<double>(Clock::now() - t0).count(), out.segments.size(), stats.samples,
+                stats.samplesSkipped, stats.raysTerminatedEarly};
+    t_.send(node_, refiner, wire::encode(out));
+    return out.cost;
   }
 
   Transport& t_;

@@ -5,6 +5,8 @@
 // updating renews a part of it per frame (paper §6.3: the array lives here
 // because the casters' work is fragmented by load balancing).
 #include <chrono>
+#include <map>
+#include <stdexcept>
 
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
@@ -26,6 +28,8 @@ class Compositor {
       switch (msg::typeOf(e.bytes)) {
         case msg::Type::FrameBegin: begin(msg::decode<msg::FrameBegin>(e.bytes).spec); break;
         case msg::Type::Segments: take(msg::decode<msg::Segments>(e.bytes)); break;
+        case msg::Type::SquareRound: refine(e.from, msg::decode<msg::SquareRound>(e.bytes)); break;
+        case msg::Type::RefinedPart: take(msg::decode<msg::RefinedPart>(e.bytes)); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -45,8 +49,19 @@ class Compositor {
     for (int y = rect_.y0; y < rect_.y1; ++y)
       for (int x = rect_.x0; x < rect_.x1; ++x)
         if (castsSample(spec, x, y)) slot_[local(x, y)] = casts++;
-    parts_.assign(std::size_t(casts) * map_.slabs, RaySegment{});
-    missing_ = parts_.size();
+    refining_.clear();
+    if (spec.refinesOnCompositors(map_.slabs)) {
+      // one finished part from the refiner of each square that covers the band
+      parts_.clear();
+      missing_ = 0;
+      units_ = workUnits(spec);
+      for (const SampleRect& u : units_) missing_ += u.intersect(rect_).empty() ? 0 : 1;
+      refinementCost_ = msg::RefinementCost{spec.frame, std::vector<msg::CastCost>(std::size_t(map_.casters)),
+                                            std::vector<double>(units_.size(), 0.0)};
+    } else {
+      parts_.assign(std::size_t(casts) * map_.slabs, RaySegment{});
+      missing_ = parts_.size();
+    }
     if (missing_ == 0) finish();
   }
 
@@ -76,9 +91,75 @@ class Compositor {
     if (missing_ == 0) finish();
   }
 
+  // Adaptive sampling with slabs, on the compositor that owns the square's
+  // first row: gather one round from every slab, composite it, and either
+  // ask the same casters for the next round's positions or hand the finished
+  // square to the bands it covers.
+  void refine(int caster, const msg::SquareRound& m) {
+    if (m.frame != spec_.frame || m.slab < 0 || m.slab >= map_.slabs) return;
+    auto [it, fresh] = refining_.try_emplace(m.unit, squareSampling(spec_).start(), map_.slabs);
+    Refining& r = it->second;
+    const std::size_t n = r.refinement.wanted().size();
+    if (m.round != r.round || m.segments.size() != n) throw std::runtime_error("refinement round out of step");
+    r.casters[std::size_t(m.slab)] = caster;
+    for (std::size_t k = 0; k < n; ++k) r.parts[k * map_.slabs + m.slab] = m.segments[k];
+    if (m.round > 0) addCost(caster, m.unit, m.cost);
+    if (++r.received < map_.slabs) return;
+    std::vector<SquareSample> composited(n);
+    for (std::size_t k = 0; k < n; ++k)
+      composited[k] = sampleOf(compositeSegments({&r.parts[k * map_.slabs], std::size_t(map_.slabs)}, compositing_));
+    r.refinement.supply(composited);
+    r.received = 0;
+    ++r.round;
+    if (r.refinement.complete()) return deliver(m.unit, r.refinement.square());
+    r.parts.assign(r.refinement.wanted().size() * map_.slabs, RaySegment{});
+    msg::CastPositions next{spec_.frame, m.unit, r.round,
+                            {r.refinement.wanted().begin(), r.refinement.wanted().end()}};
+    Bytes bytes = wire::encode(next);
+    for (int node : r.casters) t_.send(node_, node, bytes);
+  }
+
+  void addCost(int caster, int unit, const msg::CastCost& c) {
+    msg::CastCost& sum = refinementCost_.casters.at(std::size_t(map_.casterIndex(caster)));
+    sum.seconds += c.seconds, sum.rays += c.rays, sum.samples += c.samples;
+    sum.skipped += c.skipped, sum.early += c.early;
+    refinementCost_.unitSeconds.at(std::size_t(unit)) += c.seconds;
+  }
+
+  void deliver(int unit, const AdaptiveSquare& square) {
+    const SampleRect& u = units_.at(std::size_t(unit));
+    for (int band = 0; band < map_.compositors; ++band) {
+      SampleRect part = u.intersect(bandRect(grid_, band, map_.compositors));
+      if (part.empty()) continue;
+      msg::RefinedPart out{spec_.frame, unit, part, {}, {}};
+      for (int y = part.y0; y < part.y1; ++y)
+        for (int x = part.x0; x < part.x1; ++x) {
+          const SquareSample& q = square.at(x - u.x0, y - u.y0);
+          out.rgba.push_back(q.rgba);
+          out.depth.push_back(q.depth);
+        }
+      t_.send(node_, map_.compositor(band), wire::encode(out));
+    }
+    refining_.erase(unit);
+  }
+
+  void take(const msg::RefinedPart& m) {
+    if (m.frame != spec_.frame) return;
+    SampleRect part = m.rect.intersect(rect_);
+    if (part.count() != m.rect.count() || m.rgba.size() != std::size_t(part.count()) || m.depth.size() != m.rgba.size())
+      throw std::runtime_error("refined part outside the band");
+    std::size_t i = 0;
+    for (int y = part.y0; y < part.y1; ++y)
+      for (int x = part.x0; x < part.x1; ++x, ++i)
+        if (castsSample(spec_, x, y)) samples_[pixel(x, y)] = m.rgba[i], depth_[pixel(x, y)] = m.depth[i];
+    if (--missing_ == 0) finish();
+  }
+
   void finish() {
     auto t0 = Clock::now();
-    const bool compute = !spec_.bypassed(Stage::Compositors);
+    const bool refined = spec_.refinesOnCompositors(map_.slabs);
+    if (refined) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
+    const bool compute = !spec_.bypassed(Stage::Compositors) && !refined;
     std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
     msg::BandDone out{spec_.frame, band_, rect_, std::vector<glm::vec4>(n), std::vector<float>(n)};
     for (int y = rect_.y0; y < rect_.y1; ++y)
@@ -108,6 +189,19 @@ class Compositor {
   std::vector<int> slot_;          // per band sample of this frame: its index among the cast ones, or -1
   std::vector<RaySegment> parts_;  // per cast sample, one segment per slab
   std::size_t missing_ = 0;
+  // adaptive sampling with slabs: the squares this compositor refines
+  struct Refining {
+    Refining(SquareRefinement r, int slabs)
+        : refinement(std::move(r)), parts(refinement.wanted().size() * std::size_t(slabs)),
+          casters(std::size_t(slabs), -1) {}
+    SquareRefinement refinement;
+    std::vector<RaySegment> parts;  // per wanted position, one segment per slab
+    std::vector<int> casters;       // per slab, the node that casts this square
+    int round = 0, received = 0;
+  };
+  std::vector<SampleRect> units_;
+  std::map<int, Refining> refining_;
+  msg::RefinementCost refinementCost_;
   // the persistent sample array, display resolution, rows [top_, top_ + rows)
   int width_ = 0, height_ = 0, top_ = 0;
   std::vector<glm::vec4> samples_;

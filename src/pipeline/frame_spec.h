@@ -32,6 +32,14 @@ struct FrameSpec {
   std::uint8_t bypass = 0;  // Stage bits
 
   bool bypassed(Stage s) const { return (bypass & std::uint8_t(s)) != 0; }
+  // Adaptive sampling with several slabs: each square is refined by a
+  // compositor on the composited samples, so that all slabs sample the same
+  // positions (messages SquareRound, CastPositions, RefinedPart). With one
+  // slab the caster refines on its own (its segments are whole rays).
+  bool refinesOnCompositors(int slabs) const {
+    return adaptive != 0 && slabs > 1 && balance == Balance::Squares && !bypassed(Stage::Casters) &&
+           !bypassed(Stage::Compositors);
+  }
 
   template <class A> void fields(A& a) {
     a(frame, camera.position, camera.focalPoint, camera.viewUp, camera.viewAngle, camera.windowCenter);

@@ -28,6 +28,7 @@ class Master {
           handOut(e.from, d.slab);
           break;
         }
+        case msg::Type::RefinementCost: record(msg::decode<msg::RefinementCost>(e.bytes)); break;
         case msg::Type::Shutdown:
           for (int n = 2; n < map_.count(); ++n) t_.send(NodeMap::kMaster, n, wire::encode(msg::Shutdown{}));
           return;
@@ -48,6 +49,8 @@ class Master {
       std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lastCost_[a] > lastCost_[b]; });
     queues_.assign(map_.slabs, std::deque<int>(order.begin(), order.end()));
     outstanding_ = units * map_.slabs;
+    // with adaptive sampling on the compositors, each reports what its later rounds cost
+    refinementReports_ = spec.refinesOnCompositors(map_.slabs) ? map_.compositors : 0;
     stats_ = msg::FrameStats{};
     stats_.frame = spec.frame;
     stats_.casters.assign(map_.casters, {});
@@ -57,7 +60,7 @@ class Master {
     msg::FrameBegin fb{spec};
     Bytes bytes = wire::encode(fb);
     for (int n = 2; n < map_.count(); ++n) t_.send(NodeMap::kMaster, n, bytes);
-    if (outstanding_ == 0) finish();
+    if (outstanding_ == 0 && refinementReports_ == 0) finish();
   }
 
   void handOut(int node, int slab) {
@@ -82,7 +85,22 @@ class Master {
       stats_.rays += d.rays, stats_.samples += d.samples;
       stats_.skipped += d.skipped, stats_.early += d.early;
     }
-    if (--outstanding_ == 0) finish();
+    if (--outstanding_ == 0 && refinementReports_ == 0) finish();
+  }
+
+  void record(const msg::RefinementCost& r) {
+    if (r.frame != spec_.frame) return;
+    if (!spec_.bypassed(Stage::Master)) {
+      for (std::size_t c = 0; c < r.casters.size() && c < stats_.casters.size(); ++c) {
+        const msg::CastCost& k = r.casters[c];
+        stats_.casters[c].rays += k.rays, stats_.casters[c].samples += k.samples;
+        stats_.casters[c].seconds += k.seconds;
+        stats_.rays += k.rays, stats_.samples += k.samples, stats_.skipped += k.skipped, stats_.early += k.early;
+      }
+      for (std::size_t u = 0; u < r.unitSeconds.size() && u < stats_.unitCost.size(); ++u)
+        stats_.unitCost[u] += r.unitSeconds[u];
+    }
+    if (--refinementReports_ == 0 && outstanding_ == 0) finish();
   }
 
   void finish() {
@@ -96,6 +114,7 @@ class Master {
   std::vector<std::deque<int>> queues_;  // per slab
   std::vector<double> lastCost_;
   int outstanding_ = 0;
+  int refinementReports_ = 0;
   msg::FrameStats stats_;
 };
 

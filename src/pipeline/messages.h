@@ -13,7 +13,7 @@ namespace vol2::msg {
 
 enum class Type : std::uint8_t {
   RenderRequest, FrameBegin, WorkRequest, WorkAssign, Segments, UnitDone, BandDone, FrameDone,
-  FrameStats, Shutdown, Error
+  FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost
 };
 
 // front end -> master: render this frame
@@ -65,6 +65,56 @@ struct UnitDone {
   double seconds = 0;
   std::uint64_t rays = 0, samples = 0, skipped = 0, early = 0;
   template <class A> void fields(A& a) { a(frame, unit, slab, seconds, rays, samples, skipped, early); }
+};
+
+// Adaptive sampling with slabs (FrameSpec::refinesOnCompositors): every slab
+// must sample a square at the same positions, so the compositor that owns the
+// square's first row (its refiner) chooses them from the composited samples,
+// one round at a time (SquareRefinement).
+//
+// The casting cost of a round, as the casters report it.
+struct CastCost {
+  double seconds = 0;
+  std::uint64_t rays = 0, samples = 0, skipped = 0, early = 0;
+  template <class A> void fields(A& a) { a(seconds, rays, samples, skipped, early); }
+};
+// caster -> refiner: one slab's segments for the positions of one round
+struct SquareRound {
+  static constexpr Type kType = Type::SquareRound;
+  std::uint64_t frame = 0;
+  int unit = 0, slab = 0, round = 0;
+  std::vector<RaySegment> segments;
+  CastCost cost;
+  template <class A> void fields(A& a) { a(frame, unit, slab, round, segments, cost); }
+};
+// refiner -> the caster of each slab that cast the square's first round:
+// cast these positions (indices into the square's (side+1)^2 grid)
+struct CastPositions {
+  static constexpr Type kType = Type::CastPositions;
+  std::uint64_t frame = 0;
+  int unit = 0, round = 0;
+  std::vector<std::int32_t> positions;
+  template <class A> void fields(A& a) { a(frame, unit, round, positions); }
+};
+// refiner -> the compositor of each band the square covers: its finished
+// samples there (every sample of `rect`, row by row)
+struct RefinedPart {
+  static constexpr Type kType = Type::RefinedPart;
+  std::uint64_t frame = 0;
+  int unit = 0;
+  SampleRect rect;
+  std::vector<glm::vec4> rgba;
+  std::vector<float> depth;
+  template <class A> void fields(A& a) { a(frame, unit, rect, rgba, depth); }
+};
+// compositor -> master, once its band is done: what the rounds after the
+// first cost (the first is in the casters' UnitDone), per caster and unit
+struct RefinementCost {
+  static constexpr Type kType = Type::RefinementCost;
+  std::uint64_t frame = 0;
+  std::vector<CastCost> casters;
+  std::vector<double> unitSeconds;
+  template <class A> void fields(A& a) { a(frame, casters, unitSeconds); }
 };
 
 // compositor -> resampler: the finished samples of one band

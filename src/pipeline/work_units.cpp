@@ -48,4 +48,21 @@ SampleRect bandRect(const SampleGrid& g, int band, int bands) {
           std::min(firstSampleAt(bottom, g.spacing), g.rows())};
 }
 
+SquareSampling squareSampling(const FrameSpec& spec) {
+  SquareSampling q;
+  const int s = std::max(1, spec.spacing);
+  q.side = std::max(1, kSquarePixels / s);
+  q.coarse = std::clamp(spec.adaptiveFrom / s, 1, q.side);
+  q.mode = spec.adaptive == 1 ? Subdivision::Full : spec.adaptive == 2 ? Subdivision::Partial : Subdivision::Off;
+  q.threshold = spec.threshold;
+  q.surfaces = spec.options.mode == "iso";
+  return q;
+}
+
+int bandOfRow(const SampleGrid& g, int row, int bands) {
+  for (int b = 0; b < bands; ++b)
+    if (row < bandRect(g, b, bands).y1) return b;
+  return bands - 1;
+}
+
 }  // namespace vol2

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "pipeline/frame_spec.h"
+#include "sampling/adaptive_square.h"
+#include "vol2/renderer.h"
 
 namespace vol2 {
 
@@ -42,5 +44,23 @@ bool castsSample(const FrameSpec& spec, int i, int j);
 // row lies in the band's horizontal strip of the image (fixed in pixels, so
 // that a compositor keeps its part of the image from one level to the next).
 SampleRect bandRect(const SampleGrid& grid, int band, int bands);
+// How this frame samples a square adaptively: side and first step in samples.
+struct SquareSampling {
+  int side = 1, coarse = 1;
+  Subdivision mode = Subdivision::Off;
+  float threshold = 0;
+  bool surfaces = false;  // compare surface codes (isosurfaces)
+  SquareRefinement start() const { return SquareRefinement(side, coarse, mode, threshold, surfaces); }
+};
+SquareSampling squareSampling(const FrameSpec& spec);
+inline SquareSample sampleOf(const RaySegment& r) { return {r.rgba, r.surfaces, r.start, r.depth, r.value}; }
+inline RaySegment segmentOf(const SquareSample& q) {
+  RaySegment r;
+  r.rgba = q.rgba, r.surfaces = q.surfaces, r.start = q.start, r.depth = q.depth, r.value = q.value;
+  return r;
+}
+
+// The band whose rows hold sample row `row`.
+int bandOfRow(const SampleGrid& grid, int row, int bands);
 
 }  // namespace vol2
