@@ -49,6 +49,10 @@ struct PipelineStats {
   double compositeSeconds = 0, resampleSeconds = 0;
   double frameSeconds = 0;               // request to finished image, at the front end
   std::size_t bytesSent = 0;             // by all nodes during the frame
+  // Adaptive sampling: rays one per sample of the level (every slab) would
+  // have cast, less those cast (negative where the squares' replicated edges
+  // cost more than subdivision saved); 0 without adaptive sampling.
+  std::int64_t raysSaved = 0;
   std::string toJson() const;
 };
 

@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <iostream>
 #include <thread>
@@ -125,6 +126,50 @@ void bypassTables(const CommandLine& cl, const Volume& v) {
     }
 }
 
+// The paper's Plate 1 trade-off: for each refinement level (pixel spacing)
+// of --refine, sampled on its own or adaptively from the coarsest level, the
+// frame rate through the pipeline and the PSNR against the converged
+// full-resolution image, over an orbit. One JSON object per level.
+void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::string>& modes) {
+  const int from = cl.refine ? cl.refineFrom : 16, to = cl.refine ? cl.refineTo : 1;
+  Pipeline pipeline(v, cl.shape);
+  Renderer converged(v);
+  for (const auto& mode : modes) {
+    RenderOptions options = renderOptionsFor(cl, v, mode);
+    for (const char* adaptive : {"off", "full", "partial"})
+      for (int level = from; level >= to; level /= 2) {
+        if (level == from && std::string(adaptive) != "off") continue;  // nothing to refine at the first level
+        FrameRequest request;
+        request.spacing = level, request.adaptive = adaptive, request.adaptiveFrom = from;
+        request.threshold = cl.threshold, request.filter = cl.filter;
+        double mse = 0;
+        std::uint64_t rays = 0;
+        std::int64_t saved = 0;
+        int index = 0;
+        Timing t = orbit(cameraFor(cl, v), cl.frames, cl.orbitStep, [&](const Camera& c, RenderStats& s, std::size_t&) {
+          FrameResult f = pipeline.render(c, options, request);
+          s = f.stats.render;
+          if (index++ == 0) {
+            if (!cl.framesOut.empty())
+              writePng(f.image, cl.framesOut + "/level-" + mode + "-" + adaptive + "-" + std::to_string(level) + ".png");
+            return;  // the warm-up frame
+          }
+          rays += f.stats.render.rays;
+          saved += f.stats.raysSaved;
+          mse += std::pow(10.0, -psnr(f.image, converged.render(c, options)) / 10);  // 0 where identical
+        });
+        const double frames = double(t.ms.size());
+        nlohmann::json j{{"bench", "levels"}, {"file", v.source}, {"mode", mode}, {"size", {options.width, options.height}},
+                         {"level", level}, {"adaptive", adaptive}, {"adaptive_from", from},
+                         {"threshold", cl.threshold}, {"frames", t.ms.size()}, {"ms_median", t.median()},
+                         {"fps", 1000.0 / t.median()}, {"rays_per_frame", double(rays) / frames},
+                         {"rays_saved_per_frame", double(saved) / frames},
+                         {"psnr", mse > 0 ? nlohmann::json(-10 * std::log10(mse / frames)) : nlohmann::json()}};  // null: identical
+        std::cout << j.dump() << std::endl;
+      }
+  }
+}
+
 }  // namespace
 
 int runBench(const CommandLine& cl) {
@@ -136,6 +181,10 @@ int runBench(const CommandLine& cl) {
   std::vector<std::string> modes = cl.benchModes;
   if (modes.empty()) modes = cl.modeGiven ? std::vector<std::string>{cl.render.mode}
                                           : std::vector<std::string>{"dvr", "dvr-shaded", "mip", "iso"};
+  if (cl.levelTable) {
+    levelTable(cl, v, modes);
+    return 0;
+  }
   unsigned threads = cl.render.threads > 0 ? unsigned(cl.render.threads)
                                            : std::max(1u, std::thread::hardware_concurrency());
   std::unique_ptr<Renderer> renderer;

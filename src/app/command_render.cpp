@@ -64,6 +64,7 @@ int renderSequence(const CommandLine& cl, const Volume& v, Pipeline& pipeline, c
                      {"spacing", step->request.spacing},
                      {"partial_phase", step->request.partialPhase},
                      {"rays", f.stats.render.rays},
+                     {"rays_saved", f.stats.raysSaved},
                      {"samples", f.stats.render.samples},
                      {"ms", f.stats.frameSeconds * 1000}};
     if (step->rockFrame >= 0) j["rock_frame"] = step->rockFrame, j["rock_azimuth"] = step->rockAzimuth;

@@ -125,6 +125,7 @@ pipeline:
   --bypass master,casters,compositors,resampler   --overlay load
 bench:
   --frames N --orbit-step D --modes LIST --path direct|pipeline|both --bypass-tables
+  --levels (frames/s and PSNR per refinement level of --refine, adaptive off/full/partial; --frames-out DIR)
 )";
 }
 
@@ -189,6 +190,7 @@ CommandLine parseCommandLine(int argc, char** argv) {
       if (cl.benchPath != "direct" && cl.benchPath != "pipeline" && cl.benchPath != "both")
         throw InputError(o, "expected direct, pipeline or both");
     } else if (o == "--bypass-tables") cl.bypassTables = true;
+    else if (o == "--levels") cl.levelTable = true;
     else if (o == "--refine") {
       std::string r = a.value(o);
       int from = 0, to = 0;

@@ -31,6 +31,7 @@ struct CommandLine {
   bool overlayLoad = false;           // --overlay load
   std::string benchPath = "both";     // bench: direct, pipeline or both
   bool bypassTables = false;          // bench: the paper's Fig. 4-6
+  bool levelTable = false;            // bench: frames/s and PSNR per refinement level (Plate 1)
   // interaction: --refine FROM:TO, --partial, --rock N, --filter, --frames-out, --quality
   bool refine = false;
   int refineFrom = 16, refineTo = 1;

@@ -167,6 +167,11 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   result.stats.frameSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.render.seconds = result.stats.frameSeconds;
   result.stats.bytesSent = impl_->transport.bytesSent() - bytes0;
+  if (spec.adaptive) {
+    SampleGrid g = SampleGrid::of(spec);
+    const auto everySample = std::int64_t(g.columns()) * g.rows() * impl_->shape.slabs;
+    result.stats.raysSaved = everySample - std::int64_t(result.stats.render.rays);
+  }
   return result;
 }
 
@@ -181,6 +186,7 @@ std::string PipelineStats::toJson() const {
   j["resample_seconds"] = resampleSeconds;
   j["frame_seconds"] = frameSeconds;
   j["bytes_sent"] = bytesSent;
+  j["rays_saved"] = raysSaved;
   return j.dump();
 }
 
