@@ -6,6 +6,7 @@
 #include <cmath>
 #include <optional>
 
+#include "analytic_volumes.h"
 #include "reference_integrator.h"
 #include "test_support.h"
 #include "vol2/vol2.h"
@@ -106,6 +107,40 @@ TEST_P(AdaptivePipeline, PartialMatchesFullWithFewerRaysOverAnOrbit) {
   ASSERT_TRUE(matched) << "partial subdivision never comes within 0.5 dB of full (" << full.psnr << " dB)";
   EXPECT_LT(matched->rays, full.rays) << "at matched quality partial casts fewer rays";
   EXPECT_LT(full.rays, views.size() * o.width * o.height / 2) << "adaptive sampling saves rays";
+}
+
+// Two nested spheres, flat-coloured, the inner one nearly transparent: where
+// a ray also crosses the inner sphere its colour changes by less than the
+// threshold, so only the surface codes tell the regions apart. With the codes
+// compared no pixel at the finest level takes the other region's colour; with
+// them off adaptive sampling interpolates across the inner contour.
+TEST(AdaptiveNestedSurfaces, SurfaceCodesRefineWhereColourAloneCannot) {
+  Volume v = test::sphereDistance({64, 64, 64}, 28);  // value: 28 - distance from the centre
+  RenderOptions o;
+  o.mode = "iso";
+  o.width = o.height = 192;
+  o.material = {1.0f, 0.0f, 0.0f, 1.0f};  // ambient only: each region one colour
+  o.isos = {{0.0, {1, 1, 1}, 0.5f}, {14.0, {1, 1, 1}, 0.01f}};
+  Camera cam = Camera::fit(v, 20, 10);
+  Image converged = Renderer(v).render(cam, o);
+  // the colour step across the inner contour, from the converged image's centre and rim
+  const float step = converged.at(96, 96).r - converged.at(96, 96 - 50).r;
+  ASSERT_GT(step, 0.0f);
+  ASSERT_LT(step, 0.02f) << "the threshold alone must not see the inner sphere";
+  for (const char* mode : {"full", "partial"}) {
+    int wrong[2] = {0, 0};
+    for (bool codes : {true, false}) {
+      FrameRequest r;
+      r.spacing = 1, r.adaptive = mode, r.adaptiveFrom = 16, r.threshold = 0.02f, r.surfaceCodes = codes;
+      Image img = Pipeline(v, {2, 4, 1, Balance::Squares}).render(cam, o, r).image;
+      for (std::size_t i = 0; i < img.rgba.size(); ++i)
+        wrong[codes ? 0 : 1] += std::fabs(img.rgba[i].r - converged.rgba[i].r) > 0.6f * step;
+    }
+    RecordProperty(std::string(mode) + "_wrong_with_codes", wrong[0]);
+    RecordProperty(std::string(mode) + "_wrong_without_codes", wrong[1]);
+    EXPECT_EQ(wrong[0], 0) << mode << ": pixels of the other region with surface codes";
+    EXPECT_GT(wrong[1], 50) << mode << ": without the codes the inner contour is left to interpolation";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(RealData, AdaptivePipeline,

@@ -70,6 +70,9 @@ struct FrameRequest {
   std::string adaptive = "off";
   float threshold = 0.05f;
   int adaptiveFrom = 16;
+  // Isosurfaces: a difference in the sequence of surfaces two neighbouring
+  // rays crossed forces refinement whatever the threshold (off to compare).
+  bool surfaceCodes = true;
 };
 
 struct FrameResult {

@@ -28,6 +28,7 @@ struct FrameSpec {
   std::uint8_t adaptive = 0;
   float threshold = 0.05f;
   int adaptiveFrom = 16;
+  std::uint8_t surfaceCodes = 1;  // isosurfaces: compare the surface sequence codes
   Balance balance = Balance::Squares;
   std::uint8_t bypass = 0;  // Stage bits
 
@@ -47,8 +48,8 @@ struct FrameSpec {
     a(o.mode, o.width, o.height, o.tf.colors, o.tf.opacity, o.isos, o.lights, o.material, o.background,
       o.stepVoxels, o.opacityUnitDistance, o.precomputedNormals, o.emptySpaceSkipping,
       o.earlyTermination, o.terminationOpacity, o.threads);
-    a(spacing, reuseSpacing, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, balance,
-      bypass);
+    a(spacing, reuseSpacing, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, surfaceCodes,
+      balance, bypass);
   }
 };
 

@@ -128,6 +128,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   spec.adaptive = request.adaptive == "full" ? 1 : request.adaptive == "partial" ? 2 : 0;
   spec.threshold = request.threshold;
   spec.adaptiveFrom = request.adaptiveFrom;
+  spec.surfaceCodes = request.surfaceCodes;
   if (spec.adaptive) spec.reuseSpacing = 0, spec.partialPhases = 1, spec.partialPhase = 0;
   spec.balance = spec.adaptive ? Balance::Squares : impl_->shape.balance;  // adaptive sampling needs squares
   spec.bypass = impl_->shape.bypass;
