@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sampling/refinement.h"
+#include "test_support.h"
 #include "vol2/vol2.h"
 
 namespace {
@@ -101,6 +102,42 @@ TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {
     EXPECT_EQ(rays, std::uint64_t(o.width) * o.height * slabs) << "every sample cast once over all the levels";
   }
 }
+
+// On every real data set, each level of the schedule is closer to the
+// converged image than the one before, and the last one is it.
+class RefinementOnRealData : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RefinementOnRealData, EachLevelCloserToTheConvergedImage) {
+  Volume v = readVolume(test::dataPath(GetParam()));
+  auto [lo, hi] = v.range();
+  RenderOptions o;
+  o.mode = "dvr-shaded";
+  o.width = o.height = 128;
+  o.tf = TransferFunction::preset("default", lo, hi);
+  Camera cam = Camera::fit(v, 30, 20);
+  Image converged = Renderer(v).render(cam, o);
+  Pipeline p(v, {2, 4, 1, Balance::Squares});
+  InteractionSettings s;
+  s.rockFrames = 0;
+  RefinementSchedule schedule(s);
+  double previous = 0;
+  Image last;
+  while (auto st = schedule.next()) {
+    FrameResult f = p.render(cam, o, st->request);
+    const double q = psnr(f.image, converged);
+    RecordProperty("psnr_" + std::to_string(st->request.spacing), std::to_string(q));
+    EXPECT_GT(q, previous) << GetParam() << ": spacing " << st->request.spacing;
+    previous = q;
+    last = std::move(f.image);
+  }
+  EXPECT_LE(maxDifference(last, converged), 1.0f / 255);
+}
+
+INSTANTIATE_TEST_SUITE_P(Manifest, RefinementOnRealData, ::testing::ValuesIn(test::manifestPaths()),
+                         [](const auto& info) {
+                           std::string name = info.param.substr(0, info.param.find('/'));
+                           return name;
+                         });
 
 TEST(PartialUpdating, AQuarterOfTheSamplesPerFrameAndFilledInAfterFour) {
   Volume v = blobs();

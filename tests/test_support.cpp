@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <nlohmann/json.hpp>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +14,15 @@ namespace vol2::test {
 
 std::string dataPath(const std::string& relative) {
   return std::string(VOL2_SHARED_DATA) + "/" + relative;
+}
+
+std::vector<std::string> manifestPaths() {
+  std::vector<std::string> out;
+  std::ifstream f(dataPath("manifest.json"));
+  if (!f) return out;
+  const nlohmann::json manifest = nlohmann::json::parse(f);  // kept: the loop reads into it
+  for (const auto& v : manifest.at("volumes")) out.push_back(v.at("path"));
+  return out;
 }
 
 std::string readFile(const std::string& path) {

@@ -1,6 +1,7 @@
 #pragma once
 // Shared helpers for the tests: where the data is, running the CLI as a user does.
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -8,6 +9,8 @@ namespace vol2::test {
 
 // ../shared/data/<relative>
 std::string dataPath(const std::string& relative);
+// The paths (relative to ../shared/data) of every volume its manifest.json lists.
+std::vector<std::string> manifestPaths();
 
 struct CommandResult {
   int status = -1;  // exit status, or -1 if it did not exit normally (crash)
