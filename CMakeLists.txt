@@ -22,6 +22,7 @@ find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(EXPAT REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIOMeta ITKIOVTK ITKIOGDCM)
 find_library(NIFTI_IO_LIBRARY niftiio REQUIRED)
 find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
@@ -38,7 +39,7 @@ target_include_directories(vol2
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${NIFTI_INCLUDE_DIR})
 target_link_libraries(vol2 PUBLIC glm::glm Threads::Threads
-  PRIVATE PNG::PNG ZLIB::ZLIB EXPAT::EXPAT nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ${NIFTI_IO_LIBRARY})
+  PRIVATE MPI::MPI_CXX PNG::PNG ZLIB::ZLIB EXPAT::EXPAT nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ${NIFTI_IO_LIBRARY})
 # ITK's include directories only where ITK is used, to keep other files quick to compile.
 target_include_directories(vol2 SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_options(vol2 PRIVATE -Wall -Wextra -O3 -march=x86-64-v2)

@@ -99,6 +99,11 @@ class Pipeline {
   std::unique_ptr<Impl> impl_;
 };
 
+// On an MPI rank other than 0 (`mpirun -np N vol2 ...`): run the nodes this
+// rank is given of each pipeline that rank 0 starts, until rank 0 is done.
+// Rank 0 builds Pipeline objects as usual; they span every rank.
+void runPipelineWorker(const Volume& volume);
+
 // The test display (paper Plate 4): the work-unit layout and a bar graph of
 // each caster's load normalized to the busiest, drawn over the image.
 void drawLoadOverlay(Image& image, const FrameResult& frame, Balance balance);

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "transport/mpi/world.h"
 #include "vol2/error.h"
 
 int main(int argc, char** argv) {
@@ -13,9 +14,7 @@ int main(int argc, char** argv) {
   }
   try {
     CommandLine cl = parseCommandLine(argc, argv);
-    if (cl.command == "info") return runInfo(cl);
-    if (cl.command == "render") return runRender(cl);
-    return runBench(cl);
+    return vol2::mpi::launched() ? runDistributed(cl) : runCommand(cl);
   } catch (const vol2::InputError& e) {
     std::cerr << "vol2: " << e.what() << "\n";
     return 2;

@@ -13,7 +13,7 @@ namespace vol2::msg {
 
 enum class Type : std::uint8_t {
   RenderRequest, FrameBegin, WorkRequest, WorkAssign, Segments, UnitDone, BandDone, FrameDone,
-  FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost
+  FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost, StartPipeline
 };
 
 // front end -> master: render this frame
@@ -168,6 +168,21 @@ struct Error {
   int node = -1;
   std::string what;
   template <class A> void fields(A& a) { a(node, what); }
+};
+
+// rank 0 -> every other MPI rank: start your nodes of a pipeline of this shape
+struct StartPipeline {
+  static constexpr Type kType = Type::StartPipeline;
+  int casters = 0, compositors = 0, slabs = 0;
+  Balance balance = Balance::Squares;
+  std::uint8_t bypass = 0;
+  int slowCaster = -1;
+  double slowCasterSeconds = 0;
+  static StartPipeline of(const PipelineShape& s) {
+    return {s.casters, s.compositors, s.slabs, s.balance, s.bypass, s.slowCaster, s.slowCasterSeconds};
+  }
+  PipelineShape shape() const { return {casters, compositors, slabs, balance, bypass, slowCaster, slowCasterSeconds}; }
+  template <class A> void fields(A& a) { a(casters, compositors, slabs, balance, bypass, slowCaster, slowCasterSeconds); }
 };
 
 struct Shutdown {

@@ -2,6 +2,8 @@
 // Which node number plays which part. Node 0 is the front end (the caller),
 // 1 the master, 2 the resampler, then the compositors, then the casters;
 // caster i belongs to the group of slab i mod slabs.
+#include <vector>
+
 #include "vol2/pipeline.h"
 
 namespace vol2 {
@@ -15,6 +17,25 @@ struct NodeMap {
   int casterIndex(int node) const { return node - caster(0); }
   int slabOf(int casterIndex) const { return casterIndex % slabs; }
   int count() const { return 3 + compositors + casters; }
+
+  // Which rank runs each node across `ranks` MPI ranks: the front end,
+  // master and resampler on rank 0; rank r > 0 holds casters of slab
+  // (r - 1) mod slabs only (so it needs only that slab's data) and takes
+  // compositors in turn. One rank runs everything. Needs ranks > slabs
+  // when ranks > 1.
+  std::vector<int> ranks(int ranks) const {
+    std::vector<int> at(std::size_t(count()), 0);
+    if (ranks <= 1) return at;
+    const int workers = ranks - 1;
+    for (int b = 0; b < compositors; ++b) at[std::size_t(compositor(b))] = 1 + b % workers;
+    for (int i = 0; i < casters; ++i) {
+      const int slab = slabOf(i), ranksOfSlab = (workers - 1 - slab) / slabs + 1;
+      at[std::size_t(caster(i))] = 1 + slab + slabs * ((i / slabs) % ranksOfSlab);
+    }
+    return at;
+  }
+  // The slab whose data rank r > 0 holds.
+  int slabOfRank(int rank) const { return (rank - 1) % slabs; }
 };
 
 }  // namespace vol2

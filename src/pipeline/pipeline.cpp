@@ -16,46 +16,42 @@
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/reconstruction.h"
+#include "pipeline/node_host.h"
 #include "transport/in_process_transport.h"
+#include "transport/mpi/mpi_transport.h"
+#include "transport/mpi/world.h"
 #include "vol2/error.h"
 
 namespace vol2 {
 
+static NodeMap mapOf(const PipelineShape& s) { return {s.compositors, s.casters, s.slabs}; }
+
 struct Pipeline::Impl {
   PipelineShape shape;
   NodeMap map;
-  InProcessTransport transport;
-  std::vector<std::unique_ptr<Renderer>> slabRenderers;  // shared by the casters of a slab
-  std::vector<std::thread> threads;
+  std::unique_ptr<Transport> transport;
+  std::unique_ptr<NodeHost> nodes;
   std::uint64_t nextFrame = 1;
 
-  Impl(const Volume& v, PipelineShape s) : shape(normalized(v, s)), map(mapOf(shape)), transport(map.count()) {
+  Impl(const Volume& v, PipelineShape s) : shape(normalized(v, s)), map(mapOf(shape)) {
     keepLargeBuffersMapped();
-    for (const Slab& slab : Slab::split(v.dims, shape.slabs)) slabRenderers.push_back(std::make_unique<Renderer>(v, slab));
-    start(NodeMap::kMaster, [this] { runMaster(transport, map); });
-    start(NodeMap::kResampler, [this] { runResampler(transport, map); });
-    for (int b = 0; b < map.compositors; ++b) start(map.compositor(b), [this, b] { runCompositor(transport, map, b); });
-    for (int c = 0; c < map.casters; ++c) {
-      double delay = c == shape.slowCaster ? shape.slowCasterSeconds : 0.0;
-      const Renderer& r = *slabRenderers[map.slabOf(c)];
-      start(map.caster(c), [this, c, &r, delay] { runCaster(transport, map, c, r, delay); });
+    if (mpi::World::distributed()) {
+      mpi::World& world = mpi::World::get();
+      Bytes start = wire::encode(msg::StartPipeline::of(shape));
+      for (int r = 1; r < world.size(); ++r) world.sendControl(r, start);
+      const std::vector<int> ranks = map.ranks(world.size());
+      transport = std::make_unique<MpiTransport>(ranks);
+      nodes = std::make_unique<NodeHost>(v, shape, map, *transport, ranks, 0);
+    } else {
+      transport = std::make_unique<InProcessTransport>(map.count());
+      nodes = std::make_unique<NodeHost>(v, shape, map, *transport, std::vector<int>(map.count(), 0), 0);
     }
   }
 
-  // A node that fails tells the front end instead of taking the process down.
-  template <class Body> void start(int node, Body body) {
-    threads.emplace_back([this, node, body] {
-      try {
-        body();
-      } catch (const std::exception& e) {
-        transport.send(node, NodeMap::kFrontEnd, wire::encode(msg::Error{node, e.what()}));
-      }
-    });
-  }
-
   ~Impl() {
-    transport.send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::Shutdown{}));
-    for (auto& t : threads) t.join();
+    transport->send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::Shutdown{}));
+    nodes.reset();  // the master passes Shutdown on to every node
+    transport.reset();
   }
 
   static PipelineShape normalized(const Volume& v, PipelineShape s) {
@@ -63,11 +59,17 @@ struct Pipeline::Impl {
     s.slabs = int(Slab::split(v.dims, s.slabs).size());  // a thin volume has fewer
     if (s.casters < 0 || s.casters > 256) throw InputError("--casters", "must be 1 to 256");
     if (s.compositors < 1 || s.compositors > 64) throw InputError("--compositors", "must be 1 to 64");
+    if (mpi::World::distributed()) {
+      const int workers = mpi::World::get().size() - 1;
+      if (workers < s.slabs)
+        throw InputError("--slabs", std::to_string(s.slabs) + " slabs need at least " + std::to_string(s.slabs + 1) +
+                                        " MPI ranks (rank 0 and one per slab)");
+      if (s.casters == 0) s.casters = workers;
+    }
     if (s.casters == 0) s.casters = int(threadCount(0));
     s.casters = std::max(s.casters, s.slabs);  // every slab needs a caster
     return s;
   }
-  static NodeMap mapOf(const PipelineShape& s) { return {s.compositors, s.casters, s.slabs}; }
 
   // Frames move tens of megabytes of messages. By default glibc gives each
   // large buffer fresh pages from the kernel and returns them on free, so
@@ -81,6 +83,19 @@ struct Pipeline::Impl {
     });
   }
 };
+
+void runPipelineWorker(const Volume& volume) {
+  mpi::World& world = mpi::World::get();
+  for (;;) {
+    Bytes control = world.receiveControl();
+    if (msg::typeOf(control) != msg::Type::StartPipeline) return;  // rank 0 is done
+    const PipelineShape shape = msg::decode<msg::StartPipeline>(control).shape();
+    const NodeMap map = mapOf(shape);
+    const std::vector<int> ranks = map.ranks(world.size());
+    MpiTransport transport(ranks);
+    NodeHost nodes(volume, shape, map, transport, ranks, world.rank());
+  }  // the nodes end on the master's Shutdown, then the transport
+}
 
 Pipeline::Pipeline(const Volume& volume, const PipelineShape& shape)
     : impl_(std::make_unique<Impl>(volume, shape)) {}
@@ -115,7 +130,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   validate(request);
   const int spacing = request.spacing;
   auto t0 = std::chrono::steady_clock::now();
-  std::size_t bytes0 = impl_->transport.bytesSent();
+  std::size_t bytes0 = impl_->transport->bytesSent();
   FrameSpec spec;
   spec.frame = impl_->nextFrame++;
   spec.camera = camera;
@@ -132,13 +147,13 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   if (spec.adaptive) spec.reuseSpacing = 0, spec.partialPhases = 1, spec.partialPhase = 0;
   spec.balance = spec.adaptive ? Balance::Squares : impl_->shape.balance;  // adaptive sampling needs squares
   spec.bypass = impl_->shape.bypass;
-  impl_->transport.send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::RenderRequest{spec}));
+  impl_->transport->send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::RenderRequest{spec}));
 
   FrameResult result;
   result.request = request;
   bool haveImage = false, haveStats = false;
   while (!haveImage || !haveStats) {
-    Envelope e = impl_->transport.receive(NodeMap::kFrontEnd);
+    Envelope e = impl_->transport->receive(NodeMap::kFrontEnd);
     if (msg::typeOf(e.bytes) == msg::Type::FrameDone) {
       auto d = msg::decode<msg::FrameDone>(e.bytes);
       if (d.frame != spec.frame) continue;
@@ -167,7 +182,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   }
   result.stats.frameSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.render.seconds = result.stats.frameSeconds;
-  result.stats.bytesSent = impl_->transport.bytesSent() - bytes0;
+  result.stats.bytesSent = impl_->transport->bytesSent() - bytes0;
   if (spec.adaptive) {
     SampleGrid g = SampleGrid::of(spec);
     const auto everySample = std::int64_t(g.columns()) * g.rows() * impl_->shape.slabs;

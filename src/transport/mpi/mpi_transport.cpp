@@ -1,0 +1,56 @@
+#include "transport/mpi/mpi_transport.h"
+
+#include <cstdint>
+#include <cstring>
+
+namespace vol2 {
+
+namespace {
+// A message to the receiving thread itself: the pipeline is over.
+constexpr int kStopTag = 0x7fff;
+}  // namespace
+
+MpiTransport::MpiTransport(std::vector<int> rankOfNode)
+    : rankOf_(std::move(rankOfNode)), local_(int(rankOf_.size())) {
+  MPI_Comm_dup(MPI_COMM_WORLD, &comm_);
+  MPI_Comm_rank(comm_, &rank_);
+  receiver_ = std::thread([this] { receiveLoop(); });
+}
+
+MpiTransport::~MpiTransport() {
+  MPI_Send(nullptr, 0, MPI_BYTE, rank_, kStopTag, comm_);
+  receiver_.join();
+  // every rank's nodes have stopped sending before it frees the communicator
+  MPI_Barrier(comm_);
+  MPI_Comm_free(&comm_);
+}
+
+void MpiTransport::send(int from, int to, Bytes message) {
+  const int rank = rankOf_.at(std::size_t(to));
+  sent_ += message.size();
+  if (rank == rank_) return local_.send(from, to, std::move(message));
+  // the sending node travels in front of the message
+  const auto sender = std::int32_t(from);
+  Bytes framed(sizeof sender + message.size());
+  std::memcpy(framed.data(), &sender, sizeof sender);
+  if (!message.empty()) std::memcpy(framed.data() + sizeof sender, message.data(), message.size());
+  MPI_Send(framed.data(), int(framed.size()), MPI_BYTE, rank, to, comm_);
+}
+
+void MpiTransport::receiveLoop() {
+  for (;;) {
+    MPI_Status status;
+    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm_, &status);
+    int n = 0;
+    MPI_Get_count(&status, MPI_BYTE, &n);
+    Bytes framed(static_cast<std::size_t>(n));
+    MPI_Recv(framed.data(), n, MPI_BYTE, status.MPI_SOURCE, status.MPI_TAG, comm_, MPI_STATUS_IGNORE);
+    if (status.MPI_TAG == kStopTag) return;
+    std::int32_t from = -1;
+    if (framed.size() < sizeof from || status.MPI_TAG < 0 || status.MPI_TAG >= nodeCount()) continue;
+    std::memcpy(&from, framed.data(), sizeof from);
+    local_.send(from, status.MPI_TAG, Bytes(framed.begin() + sizeof from, framed.end()));
+  }
+}
+
+}  // namespace vol2
