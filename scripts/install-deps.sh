@@ -7,6 +7,7 @@ packages=(
   libglm-dev nlohmann-json3-dev libpng-dev zlib1g-dev libexpat1-dev
   libinsighttoolkit5-dev      # NRRD, MetaImage, VTK legacy, DICOM (through GDCM); brings niftilib
   libturbojpeg0-dev libboost-dev
+  libopenmpi-dev openmpi-bin  # the distributed pipeline (mpirun -np N vol2 ...)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -7,10 +7,11 @@ get_filename_component(VOL2_SHARED_DATA ${CMAKE_SOURCE_DIR}/../shared/data ABSOL
 # Helpers every test can use: where the data is, running the CLI.
 add_library(vol2_test_support STATIC test_support.cpp)
 target_include_directories(vol2_test_support PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(vol2_test_support PUBLIC vol2 GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(vol2_test_support PUBLIC vol2 GTest::gtest_main nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(vol2_test_support PUBLIC
   VOL2_SHARED_DATA="${VOL2_SHARED_DATA}"
-  VOL2_CLI="$<TARGET_FILE:vol2-cli>")
+  VOL2_CLI="$<TARGET_FILE:vol2-cli>"
+  VOL2_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 
 # One executable per *_test.cpp.
 file(GLOB VOL2_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)

@@ -1,6 +1,7 @@
 #include "test_support.h"
 
 #include <nlohmann/json.hpp>
+#include <png.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -44,12 +45,26 @@ std::string tempDir(const std::string& name) {
   return dir.string();
 }
 
-CommandResult runCli(const std::string& args) {
+CommandResult runCli(const std::string& args) { return runShell(std::string("'") + VOL2_CLI + "' " + args); }
+
+Png readPng(const std::string& path) {
+  Png out;
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) return out;
+  image.format = PNG_FORMAT_RGBA;
+  std::vector<unsigned char> pixels(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) return out;
+  out.width = int(image.width), out.height = int(image.height);
+  out.rgba = std::move(pixels);
+  return out;
+}
+
+CommandResult runShell(const std::string& command) {
   static const std::string dir = tempDir("cli-" + std::to_string(::getpid()));
   static int counter = 0;
   std::string base = dir + "/" + std::to_string(counter++);
-  std::string cmd = std::string("'") + VOL2_CLI + "' " + args + " >'" + base + ".out' 2>'" +
-                    base + ".err' </dev/null";
+  std::string cmd = "{ " + command + "; } >'" + base + ".out' 2>'" + base + ".err' </dev/null";
   int raw = std::system(cmd.c_str());
   CommandResult r;
   r.status = (raw != -1 && WIFEXITED(raw)) ? WEXITSTATUS(raw) : -1;

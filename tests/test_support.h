@@ -18,6 +18,15 @@ struct CommandResult {
 };
 // Run `vol2 <args>` (a shell-quoted argument string) and capture what it says.
 CommandResult runCli(const std::string& args);
+// Run a shell command line and capture what it says.
+CommandResult runShell(const std::string& command);
+
+// An 8-bit RGBA PNG as the command writes them (empty pixels if unreadable).
+struct Png {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgba;
+};
+Png readPng(const std::string& path);
 
 // A whole file as bytes (empty if it cannot be read), and the reverse.
 std::string readFile(const std::string& path);

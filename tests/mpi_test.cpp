@@ -1,0 +1,135 @@
+// The pipeline across MPI ranks (`mpirun --oversubscribe -np N vol2 ...`):
+// the same image as in one process, a clear error and status 2 when a rank
+// cannot read the input, and a run that ends soon after a rank is killed.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "test_support.h"
+
+namespace {
+
+using namespace vol2::test;
+
+// -q keeps the launcher's own banners out of stderr.
+std::string launcher(int ranks) {
+  return "'" + std::string(VOL2_MPIEXEC) + "' -q --oversubscribe -np " + std::to_string(ranks) + " '" + VOL2_CLI + "' ";
+}
+// mpirun as root needs these.
+constexpr const char* kAllowRoot = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
+std::string mpirun(int ranks) { return kAllowRoot + launcher(ranks); }
+
+int maxDifference(const Png& a, const Png& b) {
+  if (a.rgba.size() != b.rgba.size() || a.rgba.empty()) return 1 << 20;
+  int d = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) d = std::max(d, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
+  return d;
+}
+
+class MpiRender : public ScratchFolderTest {};
+
+TEST_F(MpiRender, SameImageAsInOneProcess) {
+  const std::string file = dataPath("ct_head_headsq/headsq.nrrd");
+  // each slab stops on its own opacity with early termination (see slab_test)
+  for (const char* mode : {"dvr-shaded --no-early-termination", "iso --iso 1200"}) {
+    const std::string common = "render '" + file + "' --size 160x128 --azimuth 30 --elevation 20 --mode " + mode;
+    CommandResult one = runCli(common + " -o '" + at("one.png") + "'");
+    ASSERT_EQ(one.status, 0) << one.err;
+    const Png reference = readPng(at("one.png"));
+    for (auto [ranks, slabs] : {std::pair{4, 1}, {4, 2}, {4, 3}, {7, 1}, {7, 3}, {7, 6}}) {
+      const std::string out = at("mpi.png");
+      CommandResult r = runShell(mpirun(ranks) + common + " --slabs " + std::to_string(slabs) + " --compositors 5 -o '" +
+                                 out + "'");
+      ASSERT_EQ(r.status, 0) << r.err;
+      EXPECT_LE(maxDifference(readPng(out), reference), 1)
+          << mode << ": " << ranks << " ranks, " << slabs << " slabs";
+      std::filesystem::remove(out);
+    }
+  }
+}
+
+TEST_F(MpiRender, MoreSlabsThanRanksIsRefused) {
+  CommandResult r = runShell(mpirun(3) + "render shepp-logan:32 --slabs 4 -o '" + at("x.png") + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--slabs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("MPI ranks"), std::string::npos) << r.err;
+}
+
+TEST_F(MpiRender, UnreadableFileIsOneLineAndStatusTwo) {
+  const std::string missing = at("missing.nrrd");
+  CommandResult r = runShell(mpirun(3) + "render '" + missing + "' -o '" + at("x.png") + "'");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(at("x.png")));
+}
+
+// The ranks of a run: the launcher's children that run vol2.
+std::vector<pid_t> ranksOf(pid_t launcher) {
+  std::vector<pid_t> out;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string pid, comm, state;
+    pid_t parent = 0;
+    if (stat >> pid >> comm >> state >> parent && parent == launcher && comm == "(vol2)") out.push_back(std::stoi(pid));
+  }
+  return out;
+}
+
+// Alive and not a zombie waiting for its (new) parent to reap it.
+bool running(pid_t pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string p, comm, state;
+  return stat >> p >> comm >> state && state != "Z" && state != "X";
+}
+
+TEST_F(MpiRender, AKilledRankEndsTheRun) {
+  const std::string cmd = launcher(4) + "bench shepp-logan:64 --size 128x128 --frames 100000 --path pipeline --modes dvr"
+                          " >/dev/null 2>'" + at("err.txt") + "'";
+  pid_t shell = fork();
+  ASSERT_GE(shell, 0);
+  if (shell == 0) {
+    setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+    setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // wait until the four ranks run and frames flow
+  std::vector<pid_t> ranks;
+  for (int i = 0; i < 200 && ranks.size() < 4; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ranks = ranksOf(shell);
+  }
+  ASSERT_EQ(ranks.size(), 4u);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const auto killed = std::chrono::steady_clock::now();
+  ASSERT_EQ(kill(ranks.back(), SIGKILL), 0);
+  int status = 0;
+  pid_t done = 0;
+  while ((done = waitpid(shell, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - killed < std::chrono::seconds(20))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (done == 0) {
+    kill(shell, SIGKILL);
+    for (pid_t p : ranks) kill(p, SIGKILL);
+    waitpid(shell, &status, 0);
+    FAIL() << "the run went on for 20 s after a rank was killed";
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  RecordProperty("seconds_to_end", std::to_string(seconds));
+  EXPECT_LT(seconds, 10.0) << "a few seconds, not a hang";
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the run reports the failure";
+  for (pid_t p : ranks) EXPECT_FALSE(running(p)) << "rank process " << p << " is gone";
+}
+
+}  // namespace
