@@ -757,3 +757,53 @@ TEST(io_supported_formats, NamesEveryExtension) {
 }
 
 }  // namespace
+
+namespace {
+
+using vol2::readVolume;
+using vol2::readVolumeHeader;
+using vol2::readVolumeSlices;
+using vol2::voxelTypeSize;
+
+// ---------------------------------------------------------------- parts
+
+// A run of z-slices read alone (what an MPI rank reads for its slab) is the
+// same voxels, at the same place, as those slices of the whole volume.
+class io_slices : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(io_slices, AreThoseOfTheWholeVolume) {
+  const std::string path = dataPath(GetParam());
+  Volume whole = readVolume(path);
+  const int first = whole.dims.z / 3, last = whole.dims.z / 3 + whole.dims.z / 4;
+  Volume part = readVolumeSlices(path, first, last);
+  ASSERT_TRUE(part.whole);
+  EXPECT_EQ(part.whole->dims, whole.dims);
+  EXPECT_EQ(part.whole->zBegin, first);
+  ASSERT_EQ(part.dims, glm::ivec3(whole.dims.x, whole.dims.y, last - first + 1));
+  ASSERT_EQ(part.type, whole.type);
+  const std::size_t slice = std::size_t(whole.dims.x) * whole.dims.y * voxelTypeSize(whole.type);
+  ASSERT_EQ(part.data.size(), slice * std::size_t(last - first + 1));
+  EXPECT_TRUE(std::equal(part.data.begin(), part.data.end(), whole.data.begin() + std::ptrdiff_t(slice * first)));
+  // index (i, j, k) of the part is (i, j, k + first) of the whole
+  glm::dvec4 p = part.indexToWorld() * glm::dvec4(3, 5, 0, 1), w = whole.indexToWorld() * glm::dvec4(3, 5, first, 1);
+  EXPECT_LT(glm::length(glm::dvec3(p - w)), 1e-9);
+  Volume header = readVolumeHeader(path);
+  EXPECT_EQ(header.dims, whole.dims);
+  EXPECT_TRUE(header.data.empty());
+  EXPECT_LT(glm::length(header.origin - whole.origin), 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(data, io_slices,
+                         ::testing::Values("ct_head_headsq/headsq.nrrd", "mr_head_metaimage/HeadMRVolume.mhd",
+                                           "ct_chest_lidc2/LIDC2.nrrd",
+                                           "rt_eclipse_prostate_phantom/EclipseProstate_Dose.nrrd",
+                                           "us_spine_phantom/SpinePhantomFreehandReconstructed.mha"),
+                         [](const auto& info) { return std::to_string(info.index); });
+
+TEST(io_slices, OtherFormatsSaySoAndSlicesOutsideAreRefused) {
+  EXPECT_THROW(readVolumeSlices(dataPath("scivis_neghip/neghip.slc"), 0, 3), InputError);
+  EXPECT_THROW(readVolumeSlices(dataPath("ct_head_headsq/headsq.nrrd"), 90, 100), InputError);
+  EXPECT_THROW(readVolumeSlices(dataPath("ct_head_headsq/headsq.nrrd"), 5, 2), InputError);
+}
+
+}  // namespace

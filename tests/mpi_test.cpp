@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "test_support.h"
@@ -37,10 +38,12 @@ int maxDifference(const Png& a, const Png& b) {
 class MpiRender : public ScratchFolderTest {};
 
 TEST_F(MpiRender, SameImageAsInOneProcess) {
-  const std::string file = dataPath("ct_head_headsq/headsq.nrrd");
-  // each slab stops on its own opacity with early termination (see slab_test)
-  for (const char* mode : {"dvr-shaded --no-early-termination", "iso --iso 1200"}) {
-    const std::string common = "render '" + file + "' --size 160x128 --azimuth 30 --elevation 20 --mode " + mode;
+  // each slab stops on its own opacity with early termination (see slab_test);
+  // with slabs every rank reads only its own (NRRD gzip, MetaImage raw)
+  for (auto [file, mode] : {std::pair{"ct_head_headsq/headsq.nrrd", "dvr-shaded --no-early-termination"},
+                            {"ct_head_headsq/headsq.nrrd", "iso --iso 1200"},
+                            {"mr_head_metaimage/HeadMRVolume.mhd", "mip"}}) {
+    const std::string common = "render '" + dataPath(file) + "' --size 160x128 --azimuth 30 --elevation 20 --mode " + mode;
     CommandResult one = runCli(common + " -o '" + at("one.png") + "'");
     ASSERT_EQ(one.status, 0) << one.err;
     const Png reference = readPng(at("one.png"));
@@ -54,6 +57,42 @@ TEST_F(MpiRender, SameImageAsInOneProcess) {
       std::filesystem::remove(out);
     }
   }
+}
+
+// "vol2: memory per rank, MiB above its start: r0 r1 ..." -> the numbers
+std::vector<double> memoryPerRank(const std::string& err) {
+  std::vector<double> out;
+  const std::string key = "MiB above its start:";
+  std::size_t at = err.find(key);
+  if (at == std::string::npos) return out;
+  std::istringstream in(err.substr(at + key.size(), err.find('\n', at) - at - key.size()));
+  for (double v; in >> v;) out.push_back(v);
+  return out;
+}
+
+// Each rank reads only its slab: with a budget below the volume's size the
+// image is the in-process one and no worker rank grows past the budget plus
+// the stated overhead (frames, message buffers, threads: 8 MiB here), while
+// the same volume in one slab needs far more on every worker.
+TEST_F(MpiRender, AVolumeLargerThanARanksBudgetRendersInSlabs) {
+  const std::string common = "render shepp-logan:256 --size 128x128 --mode dvr-shaded --no-early-termination";
+  const double budget = 24, overhead = 8;
+  ASSERT_EQ(runCli(common + " -o '" + at("one.png") + "'").status, 0);
+  CommandResult r = runShell(mpirun(4) + common + " --memory-per-rank 24 -o '" + at("mpi.png") + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("3 slabs"), std::string::npos) << r.err;
+  EXPECT_LE(maxDifference(readPng(at("mpi.png")), readPng(at("one.png"))), 1);
+  std::vector<double> grew = memoryPerRank(r.err);
+  ASSERT_EQ(grew.size(), 4u) << r.err;
+  for (std::size_t rank = 1; rank < grew.size(); ++rank) {
+    RecordProperty("rank" + std::to_string(rank) + "_mib", std::to_string(grew[rank]));
+    EXPECT_LE(grew[rank], budget + overhead) << "rank " << rank;
+  }
+  CommandResult whole = runShell(mpirun(4) + common + " --memory-per-rank 1000 -o '" + at("whole.png") + "'");
+  ASSERT_EQ(whole.status, 0) << whole.err;
+  std::vector<double> wholeGrew = memoryPerRank(whole.err);
+  ASSERT_EQ(wholeGrew.size(), 4u) << whole.err;
+  EXPECT_GT(wholeGrew[1], 2 * (budget + overhead)) << "one slab holds the whole volume on every worker";
 }
 
 TEST_F(MpiRender, MoreSlabsThanRanksIsRefused) {

@@ -27,6 +27,14 @@ struct ReadOptions {
 // folder holding a DICOM series.
 Volume readVolume(const std::string& path, const ReadOptions& options = {});
 
+// Reading a part of a volume, for an MPI rank that renders one slab: the
+// header alone (dims, type, placement; no voxels), and the z-slices
+// [zFirst, zLast] placed where they are in the whole (Volume::whole set).
+// For raw files, NRRD and MetaImage with raw or gzip-compressed voxels;
+// other formats throw InputError saying so.
+Volume readVolumeHeader(const std::string& path, const ReadOptions& options = {});
+Volume readVolumeSlices(const std::string& path, int zFirst, int zLast, const ReadOptions& options = {});
+
 // The file formats readVolume understands, for help text.
 const char* supportedFormats();
 

@@ -3,6 +3,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,19 @@ struct Volume {
   double valueOffset = 0.0;
   std::string source;  // where it came from, for messages
 
+  // Set when this holds only part of a volume: the z-slices an MPI rank
+  // renders (its slab and ghost layer), or none at all (rank 0 reads the
+  // header only). dims, data and origin are then the part's own; this says
+  // what the whole is, and the whole's stored range keeps quantization and
+  // transfer functions the same on every rank.
+  struct Whole {
+    glm::ivec3 dims{0, 0, 0};
+    int zBegin = 0;  // the whole's index of this part's first z-slice
+    std::array<double, 2> storedRange{0, 0};
+  };
+  std::optional<Whole> whole;
+  glm::ivec3 wholeDims() const { return whole ? whole->dims : dims; }
+
   static Volume allocate(glm::ivec3 dims, VoxelType type);
 
   std::size_t voxelCount() const {
@@ -47,7 +61,7 @@ struct Volume {
 
   double stored(std::size_t i) const;  // stored value as a double
   double value(std::size_t i) const { return valueOffset + valueScale * stored(i); }
-  std::array<double, 2> storedRange() const;
+  std::array<double, 2> storedRange() const;  // of the whole volume
   std::array<double, 2> range() const;  // physical
 
   // index -> world as one 4x4 affine (column-major, glm convention)

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "transport/mpi/world.h"
 #include "vol2/pipeline.h"
 #include "vol2/renderer.h"
 
@@ -90,12 +91,20 @@ double pipelineFps(const Volume& v, PipelineShape shape, const RenderOptions& o,
 
 constexpr std::uint8_t kAll = 0xF;
 
+// Where the pipeline ran: over MPI a rank counts only its own nodes' bytes.
+void addRanks(nlohmann::json& j) {
+  const int ranks = mpi::World::distributed() ? mpi::World::get().size() : 1;
+  j["ranks"] = ranks;
+  if (ranks > 1 && j.contains("bytes_per_frame")) j["bytes_counted"] = "sent by rank 0's nodes (master, resampler) only";
+}
+
 // The paper's by-pass measurements as tables, one JSON object per row.
 void bypassTables(const CommandLine& cl, const Volume& v) {
   RenderOptions o = renderOptionsFor(cl, v, cl.render.mode);
   PipelineShape base = cl.shape;
   auto row = [](const char* table, nlohmann::json fields) {
     fields["bench"] = table;
+    addRanks(fields);
     std::cout << fields.dump() << std::endl;
   };
   // Fig. 4: every stage by-passed: the message-passing framework's own limit
@@ -217,6 +226,7 @@ int runBench(const CommandLine& cl) {
       j["shape"] = {{"casters", shape.casters}, {"compositors", shape.compositors}, {"slabs", shape.slabs},
                     {"balance", shape.balance == Balance::Rows ? "rows" : "squares"}};
       j["bytes_per_frame"] = t.bytes / t.ms.size();
+      addRanks(j);
       std::cout << j.dump() << std::endl;
     }
   }

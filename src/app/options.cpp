@@ -122,6 +122,7 @@ interaction:
   --adaptive partial|full|off --threshold T (sampling inside squares)
 pipeline:
   --casters N --compositors M --slabs S --balance rows|squares
+  --memory-per-rank MIB (under mpirun: each rank reads only its slab; picks S so that it fits)
   --bypass master,casters,compositors,resampler   --overlay load
 bench:
   --frames N --orbit-step D --modes LIST --path direct|pipeline|both --bypass-tables
@@ -191,6 +192,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
         throw InputError(o, "expected direct, pipeline or both");
     } else if (o == "--bypass-tables") cl.bypassTables = true;
     else if (o == "--levels") cl.levelTable = true;
+    else if (o == "--memory-per-rank") {
+      cl.memoryPerRankMiB = a.number(o);
+      if (!(cl.memoryPerRankMiB >= 1)) throw InputError(o, "expected MiB, at least 1");
+    }
     else if (o == "--refine") {
       std::string r = a.value(o);
       int from = 0, to = 0;
@@ -245,8 +250,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
   return cl;
 }
 
-Volume loadInput(const CommandLine& cl) {
+Volume loadInput(const CommandLine& cl, const InputPart& part) {
+  if (cl.preloaded) return *cl.preloaded;
   std::string in = cl.input.empty() ? "shepp-logan" : cl.input;
+  using Kind = InputPart::Kind;
   if (in.rfind("shepp-logan", 0) == 0) {
     int n = 256;
     if (in.size() > 11) {
@@ -256,10 +263,14 @@ Volume loadInput(const CommandLine& cl) {
         throw InputError(in, "phantom size must be a whole number from 8 to 1024");
       n = int(d);
     }
+    if (part.kind == Kind::Header) return sheppLoganPhantomHeader(n);
+    if (part.kind == Kind::Slices) return sheppLoganPhantomSlices(n, part.zFirst, part.zLast);
     return sheppLoganPhantom(n);
   }
   ReadOptions ro;
   ro.raw = cl.raw;
+  if (part.kind == Kind::Header) return readVolumeHeader(in, ro);
+  if (part.kind == Kind::Slices) return readVolumeSlices(in, part.zFirst, part.zLast, ro);
   return readVolume(in, ro);
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 // The `vol2` command's options (DESIGN.md §3), parsed into library settings.
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,14 +44,24 @@ struct CommandLine {
   bool quality = false;
   std::string adaptive = "off";
   float threshold = 0.05f;
+  double memoryPerRankMiB = 0;        // MPI: choose the slab count so that a rank's part fits
+  // under MPI with slabs: what rank 0 read before running the command
+  std::shared_ptr<const Volume> preloaded;
 };
 
 // Throws InputError for anything it cannot use.
 CommandLine parseCommandLine(int argc, char** argv);
 std::string usage();
 
-// The volume named on the command line (or the generated default).
-Volume loadInput(const CommandLine& cl);
+// What of the input to read: all of it, or for an MPI rank that renders one
+// slab only its header or a run of its z-slices.
+struct InputPart {
+  enum class Kind { All, Header, Slices } kind = Kind::All;
+  int zFirst = 0, zLast = -1;
+};
+// The volume named on the command line (or the generated default); the
+// preloaded one when set.
+Volume loadInput(const CommandLine& cl, const InputPart& part = {});
 // Settings that depend on the volume: value range for presets and iso values.
 RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode);
 Camera cameraFor(const CommandLine& cl, const Volume& v);

@@ -69,17 +69,20 @@ double density(const std::vector<PlacedEllipsoid>& es, const glm::dvec3& p, doub
 
 }  // namespace
 
-Volume sheppLoganPhantom(int n) {
-  Volume v = Volume::allocate({n, n, n}, VoxelType::UInt8);
+// z-slices [zFirst, zLast] of the n^3 phantom, placed as in the whole.
+static Volume phantomSlices(int n, int zFirst, int zLast) {
+  const int depth = zLast - zFirst + 1;
+  Volume v = Volume::allocate({n, n, depth}, VoxelType::UInt8);
   v.source = "shepp-logan-" + std::to_string(n);
-  v.origin = glm::dvec3(-(n - 1) * 0.5);
+  v.origin = glm::dvec3(-(n - 1) * 0.5);  // centred, 1 mm voxels, identity direction
+  v.origin.z += zFirst;
   const auto es = place();
   auto* out = v.voxels<std::uint8_t>();
   const double voxel = 2.0 / n;  // in phantom units
   auto slice = [&](int k) {
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
-        glm::dvec3 p = (2.0 * glm::dvec3(i, j, k) + 1.0) / double(n) - 1.0;
+        glm::dvec3 p = (2.0 * glm::dvec3(i, j, k + zFirst) + 1.0) / double(n) - 1.0;
         double d = density(es, p, 3.0 * voxel);
         out[v.index(i, j, k)] = std::uint8_t(std::clamp(d, 0.0, 1.0) * 255 + 0.5);
       }
@@ -88,9 +91,26 @@ Volume sheppLoganPhantom(int n) {
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < nt; ++t)
     pool.emplace_back([&, t] {
-      for (int k = int(t); k < n; k += int(nt)) slice(k);
+      for (int k = int(t); k < depth; k += int(nt)) slice(k);
     });
   for (auto& th : pool) th.join();
+  return v;
+}
+
+Volume sheppLoganPhantom(int n) { return phantomSlices(n, 0, n - 1); }
+
+Volume sheppLoganPhantomHeader(int n) {
+  Volume v = phantomSlices(n, 0, 0);
+  v.dims = {n, n, n};
+  v.data.clear();
+  v.whole = Volume::Whole{v.dims, 0, {0, 255}};
+  return v;
+}
+
+Volume sheppLoganPhantomSlices(int n, int zFirst, int zLast) {
+  zFirst = std::clamp(zFirst, 0, n - 1), zLast = std::clamp(zLast, zFirst, n - 1);
+  Volume v = phantomSlices(n, zFirst, zLast);
+  v.whole = Volume::Whole{{n, n, n}, zFirst, v.storedRange()};
   return v;
 }
 

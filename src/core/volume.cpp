@@ -54,6 +54,7 @@ static std::array<double, 2> minMax(const T* p, std::size_t n) {
 }
 
 std::array<double, 2> Volume::storedRange() const {
+  if (whole) return whole->storedRange;
   std::size_t n = voxelCount();
   switch (type) {
     case VoxelType::UInt8: return minMax(voxels<std::uint8_t>(), n);

@@ -56,7 +56,7 @@ struct Pipeline::Impl {
 
   static PipelineShape normalized(const Volume& v, PipelineShape s) {
     if (s.slabs < 1 || s.slabs > 64) throw InputError("--slabs", "must be 1 to 64");
-    s.slabs = int(Slab::split(v.dims, s.slabs).size());  // a thin volume has fewer
+    s.slabs = int(Slab::split(v.wholeDims(), s.slabs).size());  // a thin volume has fewer
     if (s.casters < 0 || s.casters > 256) throw InputError("--casters", "must be 1 to 256");
     if (s.compositors < 1 || s.compositors > 64) throw InputError("--compositors", "must be 1 to 64");
     if (mpi::World::distributed()) {

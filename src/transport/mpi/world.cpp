@@ -96,4 +96,17 @@ std::string World::firstFailure(const std::string& mine) {
   return rank_ == 0 ? all : std::string("failed elsewhere");
 }
 
+std::vector<double> World::gather(double mine) {
+  std::vector<double> all(rank_ == 0 ? static_cast<std::size_t>(size_) : 0);
+  MPI_Gather(&mine, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  return all;
+}
+
+std::array<double, 2> World::reduceRange(std::array<double, 2> mine) {
+  std::array<double, 2> out{};
+  MPI_Allreduce(&mine[0], &out[0], 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(&mine[1], &out[1], 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  return out;
+}
+
 }  // namespace vol2::mpi

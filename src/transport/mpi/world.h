@@ -4,7 +4,9 @@
 // and resampler; every other rank waits for the pipelines rank 0 starts and
 // runs the compositors and casters it is given (runPipelineWorker). Without a
 // launcher nothing here is used and MPI is never initialised.
+#include <array>
 #include <string>
+#include <vector>
 
 #include "transport/transport.h"
 
@@ -31,6 +33,10 @@ class World {
   // Every rank reports whether it is ready; rank 0 learns the first failure
   // (empty when all succeeded). Collective.
   std::string firstFailure(const std::string& mine);
+  // The smallest low and largest high over all ranks. Collective.
+  std::array<double, 2> reduceRange(std::array<double, 2> mine);
+  // Every rank's value, on rank 0 (empty elsewhere). Collective.
+  std::vector<double> gather(double mine);
 
   ~World();
 
