@@ -1,13 +1,29 @@
 #include "transport/mpi/mpi_transport.h"
 
 #include <cstdint>
+#include <chrono>
 #include <cstring>
+#include <thread>
 
 namespace vol2 {
 
 namespace {
 // A message to the receiving thread itself: the pipeline is over.
 constexpr int kStopTag = 0x7fff;
+
+// MPI's blocking calls spin while they wait; with more ranks than cores
+// (and the casters beside them) that spinning takes the cores from the
+// work. Waiting here polls, yielding at first and then sleeping briefly, so
+// an idle rank costs next to nothing and a message waits at most ~0.2 ms.
+void pause(int& idle) {
+  if (++idle < 32) std::this_thread::yield();
+  else std::this_thread::sleep_for(std::chrono::microseconds(200));
+}
+
+void wait(MPI_Request& request) {
+  int done = 0, idle = 0;
+  for (MPI_Test(&request, &done, MPI_STATUS_IGNORE); !done; MPI_Test(&request, &done, MPI_STATUS_IGNORE)) pause(idle);
+}
 }  // namespace
 
 MpiTransport::MpiTransport(std::vector<int> rankOfNode)
@@ -18,7 +34,9 @@ MpiTransport::MpiTransport(std::vector<int> rankOfNode)
 }
 
 MpiTransport::~MpiTransport() {
-  MPI_Send(nullptr, 0, MPI_BYTE, rank_, kStopTag, comm_);
+  MPI_Request stop;
+  MPI_Isend(nullptr, 0, MPI_BYTE, rank_, kStopTag, comm_, &stop);
+  wait(stop);
   receiver_.join();
   // every rank's nodes have stopped sending before it frees the communicator
   MPI_Barrier(comm_);
@@ -34,13 +52,21 @@ void MpiTransport::send(int from, int to, Bytes message) {
   Bytes framed(sizeof sender + message.size());
   std::memcpy(framed.data(), &sender, sizeof sender);
   if (!message.empty()) std::memcpy(framed.data() + sizeof sender, message.data(), message.size());
-  MPI_Send(framed.data(), int(framed.size()), MPI_BYTE, rank, to, comm_);
+  MPI_Request request;
+  MPI_Isend(framed.data(), int(framed.size()), MPI_BYTE, rank, to, comm_, &request);
+  wait(request);
 }
 
 void MpiTransport::receiveLoop() {
-  for (;;) {
+  for (int idle = 0;;) {
     MPI_Status status;
-    MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm_, &status);
+    int arrived = 0;
+    MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, comm_, &arrived, &status);
+    if (!arrived) {
+      pause(idle);
+      continue;
+    }
+    idle = 0;
     int n = 0;
     MPI_Get_count(&status, MPI_BYTE, &n);
     Bytes framed(static_cast<std::size_t>(n));

@@ -2,7 +2,9 @@
 
 #include <mpi.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <stdexcept>
 #include <vector>
 
@@ -54,8 +56,13 @@ void World::sendControl(int rank, const Bytes& message) {
 }
 
 Bytes World::receiveControl() {
+  // polled, not MPI_Probe: a blocking probe spins, and an idle rank would
+  // take a core from the ranks that work (see mpi_transport.cpp)
   MPI_Status status;
-  MPI_Probe(0, kControlTag, MPI_COMM_WORLD, &status);
+  int arrived = 0;
+  for (MPI_Iprobe(0, kControlTag, MPI_COMM_WORLD, &arrived, &status); !arrived;
+       MPI_Iprobe(0, kControlTag, MPI_COMM_WORLD, &arrived, &status))
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   int n = 0;
   MPI_Get_count(&status, MPI_BYTE, &n);
   Bytes message(static_cast<std::size_t>(n));
