@@ -94,6 +94,13 @@ class Pipeline {
   FrameResult render(const Camera& camera, const RenderOptions& options, const FrameRequest& request);
   const PipelineShape& shape() const;
 
+  // Dynamic data update (paper §7.1: a new dose arrives while the user
+  // looks): sends each caster its slab of `volume`, which replaces the data
+  // from the next frame on. Safe to call from another thread while render()
+  // runs: the frame in progress is abandoned and rendered again, every
+  // sample cast anew, so what it returns shows only the new data.
+  void update(const Volume& volume);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

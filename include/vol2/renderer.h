@@ -1,6 +1,8 @@
 #pragma once
 // The ray casting renderer: built once per volume (normals, macrocells), then
 // asked for frames.
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -54,6 +56,12 @@ struct Slab {
   int begin = 0;
   int end = -1;  // -1: the last voxel
   bool isLast(const glm::ivec3& dims) const { return end < 0 || end >= dims[axis] - 1; }
+  // The index planes along `axis` that its renderer reads: its own and the
+  // ghost layer, [first, last] (what an MPI rank reads of the file).
+  std::array<int, 2> storedPlanes(const glm::ivec3& dims) const {
+    const int n = dims[axis] - 1;
+    return {std::max(0, begin - kGhost), std::min(n, (isLast(dims) ? n : end) + kGhost)};
+  }
   // `count` slabs of nearly equal thickness, boundaries on macrocell planes where possible
   static std::vector<Slab> split(const glm::ivec3& dims, int count, int axis = 2);
 };
@@ -91,8 +99,8 @@ class Frame {
 
 class Renderer {
  public:
-  // `volume` must outlive the renderer. With a slab, the renderer keeps and
-  // casts only that part.
+  // The renderer keeps its own copy of what it needs of `volume` (which may
+  // go away after this). With a slab, it keeps and casts only that part.
   explicit Renderer(const Volume& volume, const Slab& slab = {});
   ~Renderer();
   Renderer(Renderer&&) noexcept;
@@ -103,7 +111,6 @@ class Renderer {
   Image render(const Camera& camera, const RenderOptions& options,
                RenderStats* stats = nullptr) const;
 
-  const Volume& volume() const;
   // Bytes the renderer holds per voxel (values, normals, macrocells)
   double bytesPerVoxel() const;
   std::size_t bytes() const;

@@ -39,8 +39,10 @@ int slabsFor(const Volume& header, double mib, int workers) {
   const double slice = double(d.x) * d.y * bytesPerVoxel(header.type) / (1 << 20);
   for (int s = 1; s <= workers; ++s) {
     int thickest = 0;
-    for (const Slab& slab : Slab::split(d, s))
-      thickest = std::max(thickest, (slab.end < 0 ? d.z - 1 : slab.end) - slab.begin + 1 + 2 * Slab::kGhost);
+    for (const Slab& slab : Slab::split(d, s)) {
+      auto [first, last] = slab.storedPlanes(d);
+      thickest = std::max(thickest, last - first + 1);
+    }
     if (thickest * slice <= mib) return s;
   }
   throw InputError("--memory-per-rank", "the volume does not fit " + std::to_string(int(mib)) + " MiB per rank on " +
@@ -50,10 +52,8 @@ int slabsFor(const Volume& header, double mib, int workers) {
 // The z-slices that rank `rank` renders: its slab and the ghost layer.
 InputPart slicesOf(const Volume& header, int slabs, int rank) {
   const std::vector<Slab> all = Slab::split(header.dims, slabs);
-  const Slab& s = all[std::size_t((rank - 1) % int(all.size()))];
-  const int last = header.dims.z - 1;
-  return {InputPart::Kind::Slices, std::max(0, s.begin - Slab::kGhost),
-          std::min(last, (s.end < 0 ? last : s.end) + Slab::kGhost)};
+  auto [first, last] = all[std::size_t((rank - 1) % int(all.size()))].storedPlanes(header.dims);
+  return {InputPart::Kind::Slices, first, last};
 }
 
 }  // namespace

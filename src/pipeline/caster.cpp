@@ -3,11 +3,14 @@
 // that own those rows, then reports the unit's cost and asks for the next.
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <optional>
 #include <thread>
 
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
+#include "pipeline/volume_part.h"
+#include "vol2/error.h"
 #include "sampling/adaptive_square.h"
 
 namespace vol2 {
@@ -20,7 +23,7 @@ class Caster {
  public:
   Caster(Transport& t, const NodeMap& map, int index, const Renderer& r, double delay)
       : t_(t), map_(map), index_(index), node_(map.caster(index)), slab_(map.slabOf(index)),
-        renderer_(r), delay_(delay) {}
+        renderer_(&r), delay_(delay) {}
 
   void run() {
     for (;;) {
@@ -37,6 +40,7 @@ class Caster {
           if (c.frame == spec_.frame) castRound(e.from, c.unit, c.round, c.positions);
           break;
         }
+        case msg::Type::VolumeUpdate: takeNewData(msg::decode<msg::VolumeUpdate>(e.bytes)); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -44,12 +48,25 @@ class Caster {
   }
 
  private:
+  // New data for this caster's slab: its own renderer from now on (the one
+  // shared with the slab's other casters on this rank stays as it was for
+  // them until their update arrives); the next frame is prepared with it.
+  void takeNewData(const msg::VolumeUpdate& u) {
+    Volume part = partOf(u);
+    const std::vector<Slab> slabs = Slab::split(part.wholeDims(), map_.slabs);
+    if (int(slabs.size()) != map_.slabs) throw InputError(part.source, "the new volume is too thin for the slabs");
+    own_ = std::make_unique<Renderer>(part, slabInPart(part, slabs[std::size_t(slab_)]));
+    renderer_ = own_.get();
+    frame_.reset();
+    spec_.frame = 0;  // what is still queued of the frame in progress is stale: dropped
+  }
+
   void begin(const FrameSpec& spec) {
     spec_ = spec;
     units_ = workUnits(spec);
     grid_ = SampleGrid::of(spec);
     frame_.reset();
-    if (!spec.bypassed(Stage::Casters)) frame_.emplace(renderer_.prepare(spec.camera, spec.options));
+    if (!spec.bypassed(Stage::Casters)) frame_.emplace(renderer_->prepare(spec.camera, spec.options));
     t_.send(node_, NodeMap::kMaster, wire::encode(msg::WorkRequest{spec.frame, slab_}));
   }
 
@@ -128,7 +145,8 @@ class Caster {
   Transport& t_;
   NodeMap map_;
   int index_, node_, slab_;
-  const Renderer& renderer_;
+  const Renderer* renderer_;
+  std::unique_ptr<Renderer> own_;  // after a data update
   double delay_;
   FrameSpec spec_;
   std::vector<SampleRect> units_;

@@ -13,7 +13,8 @@ namespace vol2::msg {
 
 enum class Type : std::uint8_t {
   RenderRequest, FrameBegin, WorkRequest, WorkAssign, Segments, UnitDone, BandDone, FrameDone,
-  FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost, StartPipeline
+  FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost, StartPipeline,
+  VolumeUpdate, Preempt
 };
 
 // front end -> master: render this frame
@@ -168,6 +169,32 @@ struct Error {
   int node = -1;
   std::string what;
   template <class A> void fields(A& a) { a(node, what); }
+};
+
+// front end -> each caster: new data (dynamic data update, paper §7.1): the
+// z-slices of the caster's slab and ghost layer of a new volume
+struct VolumeUpdate {
+  static constexpr Type kType = Type::VolumeUpdate;
+  glm::ivec3 dims{0}, wholeDims{0};
+  int zBegin = 0;
+  VoxelType type = VoxelType::UInt8;
+  glm::dvec3 spacing{1}, origin{0};
+  glm::dmat3 direction{1.0};
+  double valueScale = 1, valueOffset = 0;
+  double storedLo = 0, storedHi = 0;  // of the whole new volume
+  std::string source;
+  Bytes voxels;
+  template <class A> void fields(A& a) {
+    a(dims, wholeDims, zBegin, type, spacing, origin, direction, valueScale, valueOffset, storedLo, storedHi, source,
+      voxels);
+  }
+};
+
+// front end -> itself: new data went out; the frame in progress is abandoned
+// and rendered again
+struct Preempt {
+  static constexpr Type kType = Type::Preempt;
+  template <class A> void fields(A&) {}
 };
 
 // rank 0 -> every other MPI rank: start your nodes of a pipeline of this shape

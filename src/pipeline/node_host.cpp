@@ -1,28 +1,10 @@
 #include "pipeline/node_host.h"
 
-#include <algorithm>
-
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
-#include "vol2/error.h"
+#include "pipeline/volume_part.h"
 
 namespace vol2 {
-
-// A slab of the whole volume in the index space of the part this process
-// holds (Volume::whole), which must include the slab and its ghost layer.
-static Slab heldPart(const Volume& v, const Slab& slab) {
-  if (!v.whole) return slab;
-  const int n = v.whole->dims.z, first = v.whole->zBegin, last = first + v.dims.z - 1;
-  const int needFirst = std::max(0, slab.begin - Slab::kGhost);
-  const int needLast = std::min(n - 1, (slab.isLast(v.whole->dims) ? n - 1 : slab.end) + Slab::kGhost);
-  if (v.data.empty() || needFirst < first || needLast > last)
-    throw InputError(v.source, "this rank holds z-slices " + std::to_string(first) + ".." + std::to_string(last) +
-                                   ", its slab needs " + std::to_string(needFirst) + ".." + std::to_string(needLast));
-  Slab local = slab;
-  local.begin -= first;
-  if (local.end >= 0) local.end -= first;
-  return local;
-}
 
 NodeHost::NodeHost(const Volume& v, const PipelineShape& shape, const NodeMap& map, Transport& t,
                    const std::vector<int>& rankOf, int rank)
@@ -32,7 +14,7 @@ NodeHost::NodeHost(const Volume& v, const PipelineShape& shape, const NodeMap& m
   slabRenderers_.resize(slabs.size());
   for (int c = 0; c < map.casters; ++c) {
     auto& r = slabRenderers_.at(std::size_t(map.slabOf(c)));
-    if (here(map.caster(c)) && !r) r = std::make_unique<Renderer>(v, heldPart(v, slabs[std::size_t(map.slabOf(c))]));
+    if (here(map.caster(c)) && !r) r = std::make_unique<Renderer>(v, slabInPart(v, slabs[std::size_t(map.slabOf(c))]));
   }
   if (here(NodeMap::kMaster)) start(NodeMap::kMaster, [&t, map] { runMaster(t, map); });
   if (here(NodeMap::kResampler)) start(NodeMap::kResampler, [&t, map] { runResampler(t, map); });

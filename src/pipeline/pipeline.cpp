@@ -17,6 +17,7 @@
 #include "pipeline/nodes.h"
 #include "pipeline/reconstruction.h"
 #include "pipeline/node_host.h"
+#include "pipeline/volume_part.h"
 #include "transport/in_process_transport.h"
 #include "transport/mpi/mpi_transport.h"
 #include "transport/mpi/world.h"
@@ -102,6 +103,20 @@ Pipeline::Pipeline(const Volume& volume, const PipelineShape& shape)
 Pipeline::~Pipeline() = default;
 const PipelineShape& Pipeline::shape() const { return impl_->shape; }
 
+void Pipeline::update(const Volume& volume) {
+  const std::vector<Slab> slabs = Slab::split(volume.dims, impl_->shape.slabs);
+  if (int(slabs.size()) != impl_->shape.slabs)
+    throw InputError(volume.source, "too thin for the pipeline's " + std::to_string(impl_->shape.slabs) + " slabs");
+  if (volume.data.size() != volume.voxelCount() * voxelTypeSize(volume.type))
+    throw InputError(volume.source, "an update needs the voxels");
+  const NodeMap& map = impl_->map;
+  std::vector<Bytes> perSlab;
+  for (const Slab& slab : slabs) perSlab.push_back(wire::encode(updateFor(volume, slab)));
+  for (int c = 0; c < map.casters; ++c)
+    impl_->transport->send(NodeMap::kFrontEnd, map.caster(c), perSlab[std::size_t(map.slabOf(c))]);
+  impl_->transport->send(NodeMap::kFrontEnd, NodeMap::kFrontEnd, wire::encode(msg::Preempt{}));
+}
+
 FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options, int spacing) {
   FrameRequest r;
   r.spacing = spacing;
@@ -163,6 +178,15 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
       result.stats.compositeSeconds = d.compositeSeconds;
       result.stats.resampleSeconds = d.resampleSeconds;
       haveImage = true;
+    } else if (msg::typeOf(e.bytes) == msg::Type::Preempt) {
+      // new data is on its way to the casters, ahead of this request: start
+      // the frame over with every sample cast anew
+      spec.frame = impl_->nextFrame++;
+      spec.reuseSpacing = 0, spec.partialPhases = 1, spec.partialPhase = 0;
+      haveImage = haveStats = false;
+      result = FrameResult{};
+      result.request = request;
+      impl_->transport->send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::RenderRequest{spec}));
     } else if (msg::typeOf(e.bytes) == msg::Type::Error) {
       auto err = msg::decode<msg::Error>(e.bytes);
       throw std::runtime_error("pipeline node " + std::to_string(err.node) + " failed: " + err.what);

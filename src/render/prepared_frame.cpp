@@ -32,7 +32,7 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   const CoreEntry* core = CoreRegistry::instance().find(opt.mode);
   castFn = f.wide() ? core->cast16 : core->cast8;
   compositing = core->compositing;
-  worldToIndex = f.volume().worldToIndex();
+  worldToIndex = f.worldToIndex();
   step = float(opt.stepVoxels * f.minSpacing());
   lutScale = float((kLutSize - 1) / f.maxCode());
   termination = opt.earlyTermination ? opt.terminationOpacity : 2.0f;

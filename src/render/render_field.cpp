@@ -40,9 +40,8 @@ BrickLayout::BrickLayout(glm::ivec3 d, glm::ivec3 f, glm::ivec3 l) : dims(d), fi
 // The stored box of a slab: its voxels and the ghost layer around them.
 static std::array<glm::ivec3, 2> storedBox(const glm::ivec3& dims, const Slab& s) {
   glm::ivec3 first(0), last = dims - 1;
-  int end = s.isLast(dims) ? dims[s.axis] - 1 : s.end;
-  first[s.axis] = std::max(0, s.begin - Slab::kGhost);
-  last[s.axis] = std::min(dims[s.axis] - 1, end + Slab::kGhost);
+  auto [a, b] = s.storedPlanes(dims);
+  first[s.axis] = a, last[s.axis] = b;
   return {first, last};
 }
 
@@ -59,7 +58,8 @@ static const Volume& checkedForRendering(const Volume& v, const Slab& s) {
 }
 
 RenderField::RenderField(const Volume& v, const Slab& slab)
-    : volume_(&checkedForRendering(v, slab)), slab_(slab),
+    : worldToIndex_(checkedForRendering(v, slab).worldToIndex()), spacing_(v.spacing), voxelCount_(v.voxelCount()),
+      slab_(slab),
       layout_(v.dims, storedBox(v.dims, slab)[0], storedBox(v.dims, slab)[1]) {
   glm::dmat4 m = v.indexToWorld();
   indexToWorld_ = glm::dmat3(m);
@@ -157,7 +157,7 @@ void RenderField::buildMacrocells() {
 }
 
 double RenderField::minSpacing() const {
-  const auto& s = volume_->spacing;
+  const auto& s = spacing_;
   return std::min({s.x, s.y, s.z});
 }
 

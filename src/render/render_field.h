@@ -49,7 +49,9 @@ class RenderField {
  public:
   RenderField(const Volume& volume, const Slab& slab);
 
-  const Volume& volume() const { return *volume_; }
+  // world -> index of the volume it was built from (which it does not keep)
+  const glm::dmat4& worldToIndex() const { return worldToIndex_; }
+  std::size_t voxelCount() const { return voxelCount_; }
   bool wide() const { return !codes16_.empty(); }  // 16-bit codes
   const std::uint8_t* codes8() const { return codes8_.data(); }
   const std::uint16_t* codes16() const { return codes16_.data(); }
@@ -80,7 +82,9 @@ class RenderField {
   void buildNormals();
   void buildMacrocells();
 
-  const Volume* volume_;
+  glm::dmat4 worldToIndex_;
+  glm::dvec3 spacing_;
+  std::size_t voxelCount_;
   Slab slab_;
   BrickLayout layout_;
   std::vector<std::uint8_t> codes8_;

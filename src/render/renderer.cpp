@@ -94,9 +94,8 @@ Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
-const Volume& Renderer::volume() const { return field_->volume(); }
 std::size_t Renderer::bytes() const { return field_->bytes(); }
-double Renderer::bytesPerVoxel() const { return double(bytes()) / double(volume().voxelCount()); }
+double Renderer::bytesPerVoxel() const { return double(bytes()) / double(field_->voxelCount()); }
 std::vector<std::string> Renderer::modes() { return CoreRegistry::instance().names(); }
 Compositing Renderer::compositingOf(const std::string& mode) {
   const CoreEntry* e = CoreRegistry::instance().find(mode);
