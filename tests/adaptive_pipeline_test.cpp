@@ -23,6 +23,16 @@ struct Case {
 
 class AdaptivePipeline : public ::testing::TestWithParam<Case> {};
 
+RenderOptions optionsFor(const Case& c, const Volume& v, int size) {
+  auto [lo, hi] = v.range();
+  RenderOptions o;
+  o.mode = c.mode;
+  o.width = o.height = size;
+  o.tf = TransferFunction::preset("default", lo, hi);
+  o.isos = {{c.iso, {0.9f, 0.8f, 0.7f}, 1.0f}};
+  return o;
+}
+
 // With slabs, every slab must sample a square at the same positions (a
 // compositor chooses them from the composited samples), so the image and the
 // positions are those of the whole volume in one slab: the same image within
@@ -30,12 +40,7 @@ class AdaptivePipeline : public ::testing::TestWithParam<Case> {};
 TEST_P(AdaptivePipeline, SlabsSampleTheSamePositionsAsTheWholeVolume) {
   const Case c = GetParam();
   Volume v = readVolume(test::dataPath(c.file));
-  auto [lo, hi] = v.range();
-  RenderOptions o;
-  o.mode = c.mode;
-  o.width = o.height = 200;  // squares cut by the image edge and by compositor bands
-  o.tf = TransferFunction::preset("default", lo, hi);
-  o.isos = {{c.iso, {0.9f, 0.8f, 0.7f}, 1.0f}};
+  RenderOptions o = optionsFor(c, v, 200);  // squares cut by the image edge and by compositor bands
   o.earlyTermination = false;  // each slab would stop on its own opacity
   Camera cam = Camera::fit(v, 30, 20);
   for (const char* mode : {"full", "partial"}) {
@@ -64,12 +69,7 @@ TEST_P(AdaptivePipeline, SlabsSampleTheSamePositionsAsTheWholeVolume) {
 TEST_P(AdaptivePipeline, PartialMatchesFullWithFewerRaysOverAnOrbit) {
   const Case c = GetParam();
   Volume v = readVolume(test::dataPath(c.file));
-  auto [lo, hi] = v.range();
-  RenderOptions o;
-  o.mode = c.mode;
-  o.width = o.height = 256;
-  o.tf = TransferFunction::preset("default", lo, hi);
-  o.isos = {{c.iso, {0.9f, 0.8f, 0.7f}, 1.0f}};
+  const RenderOptions o = optionsFor(c, v, 256);
   Pipeline p(v, {2, 4, 1, Balance::Squares});
   std::vector<Camera> views;
   std::vector<Image> converged;
