@@ -23,6 +23,9 @@ find_package(ZLIB REQUIRED)
 find_package(EXPAT REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIOMeta ITKIOVTK ITKIOGDCM)
+find_package(Boost 1.74 REQUIRED)  # Beast and Asio, header-only
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 find_library(NIFTI_IO_LIBRARY niftiio REQUIRED)
 find_path(NIFTI_INCLUDE_DIR nifti1_io.h PATH_SUFFIXES nifti REQUIRED)
 
@@ -31,14 +34,16 @@ include(GNUInstallDirs)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 file(GLOB_RECURSE VOL2_SOURCES CONFIGURE_DEPENDS
-  src/core/*.cpp src/io/*.cpp src/render/*.cpp src/pipeline/*.cpp src/transport/*.cpp src/sampling/*.cpp)
+  src/core/*.cpp src/io/*.cpp src/render/*.cpp src/pipeline/*.cpp src/transport/*.cpp src/sampling/*.cpp
+  src/server/*.cpp)
 add_library(vol2 SHARED ${VOL2_SOURCES})
 add_library(vol2::vol2 ALIAS vol2)
 target_include_directories(vol2
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${NIFTI_INCLUDE_DIR})
 target_link_libraries(vol2 PUBLIC glm::glm Threads::Threads
-  PRIVATE PNG::PNG ZLIB::ZLIB EXPAT::EXPAT nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ${NIFTI_IO_LIBRARY})
+  PRIVATE PNG::PNG ZLIB::ZLIB EXPAT::EXPAT nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ${NIFTI_IO_LIBRARY}
+          Boost::headers PkgConfig::TURBOJPEG)
 # ITK's include directories only where ITK is used, to keep other files quick to compile.
 target_include_directories(vol2 SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_options(vol2 PRIVATE -Wall -Wextra -O3 -march=x86-64-v2)
@@ -48,7 +53,9 @@ file(GLOB VOL2_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(vol2-cli ${VOL2_APP_SOURCES})
 set_target_properties(vol2-cli PROPERTIES OUTPUT_NAME vol2)
 target_include_directories(vol2-cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(vol2-cli PRIVATE vol2 nlohmann_json::nlohmann_json)
+target_link_libraries(vol2-cli PRIVATE vol2 nlohmann_json::nlohmann_json Boost::headers)
+# the viewer page in the source tree, for a command run from the build tree
+target_compile_definitions(vol2-cli PRIVATE VOL2_SOURCE_WEB_DIR="${CMAKE_CURRENT_SOURCE_DIR}/web")
 target_compile_options(vol2-cli PRIVATE -Wall -Wextra)
 
 add_executable(embed-example examples/render_in_memory.cpp)
@@ -58,6 +65,7 @@ install(TARGETS vol2 vol2-cli EXPORT vol2Targets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/vol2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY web/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vol2/web)
 install(EXPORT vol2Targets NAMESPACE vol2:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vol2)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/vol2Config.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/vol2Config.cmake

@@ -6,6 +6,7 @@ namespace vol2::app {
 int runInfo(const CommandLine& cl);
 int runRender(const CommandLine& cl);
 int runBench(const CommandLine& cl);
+int runServe(const CommandLine& cl);
 
 // Peak resident memory of this process so far, in MiB.
 double peakMemoryMiB();

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     CommandLine cl = parseCommandLine(argc, argv);
     if (cl.command == "info") return runInfo(cl);
     if (cl.command == "render") return runRender(cl);
+    if (cl.command == "serve") return runServe(cl);
     return runBench(cl);
   } catch (const vol2::InputError& e) {
     std::cerr << "vol2: " << e.what() << "\n";

@@ -108,6 +108,7 @@ std::string usage() {
   vol2 info [FILE] [--json]
   vol2 render [FILE] -o OUT.png [options]
   vol2 bench [FILE] [options] [--frames N] [--modes iso,dvr,...]
+  vol2 serve [FILE] [--port 8080] [--host 127.0.0.1] [--web DIR] [--fixed-shape] [options]
 FILE is a volume file (.nrrd .nhdr .nii .nii.gz .mhd .mha .vtk .vti .slc .raw), a DICOM
 folder, or shepp-logan[:N] (generated); without FILE the generated 256^3 head phantom.
 options:
@@ -125,16 +126,18 @@ pipeline:
   --bypass master,casters,compositors,resampler   --overlay load
 bench:
   --frames N --orbit-step D --modes LIST --path direct|pipeline|both --bypass-tables
+serve:
+  --port N (0: any free port) --host ADDRESS --web DIR (the page) --fixed-shape (pages may not change casters)
 )";
 }
 
 CommandLine parseCommandLine(int argc, char** argv) {
   CommandLine cl;
   Args a(argc, argv);
-  if (a.done()) throw InputError("vol2", "no command given (info, render, bench; see vol2 --help)");
+  if (a.done()) throw InputError("vol2", "no command given (info, render, bench, serve; see vol2 --help)");
   cl.command = a.next();
-  if (cl.command != "info" && cl.command != "render" && cl.command != "bench")
-    throw InputError(cl.command, "unknown command (info, render, bench)");
+  if (cl.command != "info" && cl.command != "render" && cl.command != "bench" && cl.command != "serve")
+    throw InputError(cl.command, "unknown command (info, render, bench, serve)");
   std::vector<Light> lights;
   while (!a.done()) {
     std::string o = a.next();
@@ -214,6 +217,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
       if (t < 0 || t > 1) throw InputError(o, "must be between 0 and 1");
       cl.threshold = float(t);
     }
+    else if (o == "--port") cl.port = a.integer(o, 0, 65535);
+    else if (o == "--host") cl.host = a.value(o);
+    else if (o == "--web") cl.webDir = a.value(o);
+    else if (o == "--fixed-shape") cl.fixedShape = true;
     else if (o == "--raw-dims") {
       glm::dvec3 d = parseVec3(o, a.value(o));
       if (!cl.raw) cl.raw = RawLayout{};

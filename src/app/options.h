@@ -13,7 +13,7 @@
 namespace vol2::app {
 
 struct CommandLine {
-  std::string command;                // info, render, bench
+  std::string command;                // info, render, bench, serve
   std::string input;                  // file, folder or generated volume; empty: the default
   std::optional<RawLayout> raw;
   std::string output;                 // -o
@@ -42,6 +42,11 @@ struct CommandLine {
   bool quality = false;
   std::string adaptive = "off";
   float threshold = 0.05f;
+  // serve: where to listen, the page's folder, whether clients may reshape the pipeline
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::string webDir;
+  bool fixedShape = false;
 };
 
 // Throws InputError for anything it cannot use.

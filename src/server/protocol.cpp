@@ -1,0 +1,264 @@
+#include "server/protocol.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "pipeline/reconstruction.h"
+#include "vol2/error.h"
+#include "vol2/renderer.h"
+
+namespace vol2::server {
+
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void refuse(const std::string& field, const std::string& reason) {
+  throw ProtocolError("\"" + field + "\" " + reason);
+}
+
+double number(const json& j, const std::string& field, double lo, double hi) {
+  if (!j.is_number()) refuse(field, "must be a number");
+  double d = j.get<double>();
+  if (!std::isfinite(d) || d < lo || d > hi)
+    refuse(field, "must be a finite number from " + json(lo).dump() + " to " + json(hi).dump());
+  return d;
+}
+
+int integer(const json& j, const std::string& field, int lo, int hi) {
+  double d = number(j, field, lo, hi);
+  if (d != std::floor(d)) refuse(field, "must be a whole number");
+  return int(d);
+}
+
+std::string text(const json& j, const std::string& field) {
+  if (!j.is_string()) refuse(field, "must be a string");
+  return j.get<std::string>();
+}
+
+bool flag(const json& j, const std::string& field) {
+  if (!j.is_boolean()) refuse(field, "must be true or false");
+  return j.get<bool>();
+}
+
+glm::dvec3 vec3(const json& j, const std::string& field, double limit) {
+  if (!j.is_array() || j.size() != 3) refuse(field, "must be three numbers");
+  return {number(j[0], field, -limit, limit), number(j[1], field, -limit, limit),
+          number(j[2], field, -limit, limit)};
+}
+
+glm::vec3 colour(const json& j, const std::string& field) {
+  unsigned r, g, b;
+  char extra;
+  if (j.is_string()) {
+    std::string s = j.get<std::string>();
+    if (s.size() == 7 && s[0] == '#' && std::sscanf(s.c_str() + 1, "%2x%2x%2x%c", &r, &g, &b, &extra) == 3)
+      return glm::vec3(r, g, b) / 255.0f;
+    refuse(field, "must be #rrggbb or [r, g, b] in 0..1");
+  }
+  return glm::vec3(vec3(j, field, 1)) ;
+}
+
+bool powerOfTwo(int v) { return v > 0 && (v & (v - 1)) == 0; }
+
+std::vector<IsoSurface> isos(const json& j, const ServerLimits& limits, double lo, double hi) {
+  if (!j.is_array() || j.empty() || int(j.size()) > limits.maxIsos)
+    refuse("isos", "must be a list of 1 to " + std::to_string(limits.maxIsos) + " surfaces");
+  // a surface outside the data range is allowed (it shows nothing) but not an absurd one
+  double margin = std::max(1.0, hi - lo);
+  std::vector<IsoSurface> out;
+  for (const json& item : j) {
+    if (!item.is_object() || !item.contains("value")) refuse("isos", "items must be {value, color, opacity}");
+    IsoSurface s;
+    s.value = number(item["value"], "isos.value", lo - margin, hi + margin);
+    if (item.contains("color")) s.color = colour(item["color"], "isos.color");
+    if (item.contains("opacity")) s.opacity = float(number(item["opacity"], "isos.opacity", 0, 1));
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<Light> lights(const json& j) {
+  if (!j.is_array() || j.empty() || j.size() > 4) refuse("lights", "must be a list of 1 to 4 lights");
+  std::vector<Light> out;
+  for (const json& item : j) {
+    if (!item.is_object() || !item.contains("direction")) refuse("lights", "items must be {direction, intensity}");
+    Light l;
+    l.direction = vec3(item["direction"], "lights.direction", 1e6);
+    if (glm::length(l.direction) < 1e-9) refuse("lights.direction", "must not be zero");
+    l.direction = glm::normalize(l.direction);
+    if (item.contains("intensity")) l.intensity = float(number(item["intensity"], "lights.intensity", 0, 4));
+    out.push_back(l);
+  }
+  return out;
+}
+
+TransferFunction transferFunction(const json& j, double lo, double hi) {
+  try {
+    return TransferFunction::fromJson(j.dump(), "tf", lo, hi);
+  } catch (const InputError& e) {
+    throw ProtocolError(e.what());
+  }
+}
+
+// One "set" field; returns the Change bits it causes.
+unsigned setField(const std::string& key, const json& v, ViewerSettings& s, const ServerLimits& limits,
+                  double lo, double hi) {
+  InteractionSettings& in = s.interaction;
+  if (key == "mode") {
+    std::string m = text(v, key);
+    auto modes = Renderer::modes();
+    if (std::find(modes.begin(), modes.end(), m) == modes.end()) refuse(key, "unknown mode '" + m + "'");
+    s.options.mode = m;
+    return RenderChange;
+  }
+  if (key == "isos") return s.options.isos = isos(v, limits, lo, hi), RenderChange;
+  if (key == "tf_preset") {
+    std::string name = text(v, key);
+    auto names = TransferFunction::presetNames();
+    if (std::find(names.begin(), names.end(), name) == names.end()) refuse(key, "unknown preset '" + name + "'");
+    s.options.tf = TransferFunction::preset(name, lo, hi);
+    s.tfPreset = name;
+    return RenderChange;
+  }
+  if (key == "tf") return s.options.tf = transferFunction(v, lo, hi), s.tfPreset.clear(), RenderChange;
+  if (key == "lights") return s.options.lights = lights(v), RenderChange;
+  if (key == "step") return s.options.stepVoxels = number(v, key, 0.1, 8), RenderChange;
+  if (key == "overlay") return s.overlay = flag(v, key), RenderChange;
+  if (key == "size") {
+    if (!v.is_array() || v.size() != 2) refuse(key, "must be [width, height]");
+    s.options.width = integer(v[0], key, limits.minSize, limits.maxSize);
+    s.options.height = integer(v[1], key, limits.minSize, limits.maxSize);
+    return RenderChange;
+  }
+  if (key == "filter") {
+    std::string f = text(v, key);
+    try {
+      parseFilter(f);
+    } catch (const InputError&) {
+      refuse(key, "unknown kernel '" + f + "' (box, bilinear, biquadratic, pquadratic, bicubic, gaussian)");
+    }
+    return in.filter = f, ScheduleChange;
+  }
+  if (key == "partial") {
+    int pct = integer(v, key, 25, 100);
+    if (pct != 25 && pct != 50 && pct != 100) refuse(key, "must be 25, 50 or 100");
+    return in.partialPhases = 100 / pct, ScheduleChange;
+  }
+  if (key == "refine") {
+    if (!v.is_array() || v.size() != 2) refuse(key, "must be [from, to] pixel spacings");
+    int from = integer(v[0], key, 1, 64), to = integer(v[1], key, 1, 64);
+    if (!powerOfTwo(from) || !powerOfTwo(to) || to > from) refuse(key, "must be powers of two with from >= to");
+    in.coarsest = from, in.finest = to;
+    return ScheduleChange;
+  }
+  if (key == "adaptive") {
+    std::string a = text(v, key);
+    if (a != "off" && a != "full" && a != "partial") refuse(key, "must be off, full or partial");
+    return in.adaptive = a, ScheduleChange;
+  }
+  if (key == "threshold") return in.threshold = float(number(v, key, 0, 1)), ScheduleChange;
+  if (key == "rock") return in.rockFrames = integer(v, key, 0, 64), ScheduleChange;
+  if (key == "rock_amplitude") return in.rockAmplitude = number(v, key, 0, 45), ScheduleChange;
+  if (key == "balance") {
+    std::string b = text(v, key);
+    if (b != "rows" && b != "squares") refuse(key, "must be rows or squares");
+    s.shape.balance = b == "rows" ? Balance::Rows : Balance::Squares;
+    return ShapeChange;
+  }
+  if (key == "casters" || key == "compositors") {
+    if (!limits.reshape) refuse(key, "cannot be changed on this server (started with --fixed-shape)");
+    int& field = key == "casters" ? s.shape.casters : s.shape.compositors;
+    field = integer(v, key, 1, key == "casters" ? limits.maxCasters : limits.maxCompositors);
+    return ShapeChange;
+  }
+  refuse(key, "is not a setting");
+}
+
+}  // namespace
+
+json parseClientMessage(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw ProtocolError("not valid JSON");
+  if (!j.is_object() || !j.contains("type") || !j["type"].is_string())
+    throw ProtocolError("a message must be a JSON object with a string \"type\"");
+  return j;
+}
+
+unsigned applyView(const json& m, ViewerSettings& settings) {
+  ViewerSettings s = settings;
+  unsigned changes = 0;
+  for (const auto& [key, v] : m.items()) {
+    if (key == "type") continue;
+    if (key == "reset") {
+      if (flag(v, key)) s.camera = s.home;
+    } else if (key == "camera") {
+      if (!v.is_object()) refuse(key, "must be an object with position, focal_point, view_up, view_angle");
+      try {
+        s.camera = Camera::fromJson(v.dump(), "camera");
+      } catch (const InputError& e) {
+        throw ProtocolError(e.what());
+      }
+    } else if (key == "orbit") {
+      if (!v.is_object()) refuse(key, "must be {azimuth, elevation} in degrees");
+      if (v.contains("azimuth")) s.camera.azimuth(number(v["azimuth"], "orbit.azimuth", -360, 360));
+      if (v.contains("elevation")) s.camera.elevation(number(v["elevation"], "orbit.elevation", -360, 360));
+      s.camera.orthogonalizeViewUp();
+    } else if (key == "dolly") {
+      s.camera.dolly(number(v, key, 0.05, 20));
+    } else if (key == "pan") {
+      // in view heights at the focal distance, x right, y up
+      if (!v.is_array() || v.size() != 2) refuse(key, "must be [dx, dy] in view heights");
+      double dx = number(v[0], key, -10, 10), dy = number(v[1], key, -10, 10);
+      double dist = glm::length(s.camera.focalPoint - s.camera.position);
+      double height = 2 * dist * std::tan(glm::radians(s.camera.viewAngle) / 2);
+      glm::dvec3 shift = (-dx * s.camera.right() - dy * s.camera.up()) * height;
+      s.camera.position += shift, s.camera.focalPoint += shift;
+    } else {
+      refuse(key, "is not part of a view message (camera, orbit, dolly, pan, reset)");
+    }
+    changes |= ViewChange;
+  }
+  settings = s;
+  return changes;
+}
+
+unsigned applySet(const json& m, ViewerSettings& settings, const ServerLimits& limits, double lo, double hi) {
+  ViewerSettings s = settings;
+  unsigned changes = 0;
+  for (const auto& [key, v] : m.items())
+    if (key != "type") changes |= setField(key, v, s, limits, lo, hi);
+  settings = s;
+  return changes;
+}
+
+json settingsJson(const ViewerSettings& s) {
+  json isos = json::array();
+  for (const IsoSurface& i : s.options.isos)
+    isos.push_back({{"value", i.value}, {"color", {i.color.r, i.color.g, i.color.b}}, {"opacity", i.opacity}});
+  json lights = json::array();
+  for (const Light& l : s.options.lights)
+    lights.push_back({{"direction", {l.direction.x, l.direction.y, l.direction.z}}, {"intensity", l.intensity}});
+  const InteractionSettings& in = s.interaction;
+  return {{"mode", s.options.mode},
+          {"isos", isos},
+          {"tf", json::parse(s.options.tf.toJson())[0]},
+          {"tf_preset", s.tfPreset},
+          {"lights", lights},
+          {"step", s.options.stepVoxels},
+          {"size", {s.options.width, s.options.height}},
+          {"overlay", s.overlay},
+          {"filter", in.filter},
+          {"partial", 100 / in.partialPhases},
+          {"refine", {in.coarsest, in.finest}},
+          {"adaptive", in.adaptive},
+          {"threshold", in.threshold},
+          {"rock", in.rockFrames},
+          {"rock_amplitude", in.rockAmplitude},
+          {"balance", s.shape.balance == Balance::Rows ? "rows" : "squares"},
+          {"casters", s.shape.casters},
+          {"compositors", s.shape.compositors},
+          {"camera", json::parse(s.camera.toJson())}};
+}
+
+}  // namespace vol2::server

@@ -1,0 +1,31 @@
+#pragma once
+// The viewer protocol (README, "The viewer"): client text messages parsed and
+// checked field by field. A message that fails any check throws
+// ProtocolError and changes nothing.
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "server/viewer_settings.h"
+
+namespace vol2::server {
+
+class ProtocolError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A JSON object with a string "type"; anything else throws.
+nlohmann::json parseClientMessage(const std::string& text);
+
+// Apply a "view" or "set" message to `s`, returning the Change bits. `s` is
+// left untouched when a field is invalid (the message is checked on a copy).
+unsigned applyView(const nlohmann::json& message, ViewerSettings& s);
+unsigned applySet(const nlohmann::json& message, ViewerSettings& s, const ServerLimits& limits,
+                  double valueLo, double valueHi);
+
+// The settings as the page shows them (the "state" message's "settings").
+nlohmann::json settingsJson(const ViewerSettings& s);
+
+}  // namespace vol2::server

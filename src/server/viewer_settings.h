@@ -1,0 +1,39 @@
+#pragma once
+// Everything a viewer client can change: the view, what is rendered, how the
+// frames of a view are scheduled, and the pipeline's shape.
+#include <string>
+
+#include "sampling/refinement.h"
+#include "vol2/camera.h"
+#include "vol2/pipeline.h"
+#include "vol2/render_options.h"
+
+namespace vol2::server {
+
+struct ViewerSettings {
+  Camera camera;
+  Camera home;  // the view a reset returns to
+  RenderOptions options;
+  InteractionSettings interaction;
+  PipelineShape shape;
+  bool overlay = false;    // the work-unit layout and load bars drawn into the frame (paper Plate 4)
+  std::string tfPreset;    // the preset the transfer function came from; empty: edited or loaded
+};
+
+// What a change touches, so that the render loop redoes only that.
+enum Change : unsigned {
+  ViewChange = 1,         // the camera: start the schedule over
+  RenderChange = 2,       // mode, colours, lights, size, overlay: start over
+  ScheduleChange = 4,     // refinement range, partial updating, adaptive sampling, kernel
+  ShapeChange = 8,        // casters, compositors, balance: a new pipeline
+};
+
+// Limits on what a client may ask for.
+struct ServerLimits {
+  int minSize = 16, maxSize = 4096;
+  int maxCasters = 64, maxCompositors = 16;
+  int maxIsos = 8;
+  bool reshape = true;  // clients may change casters and compositors
+};
+
+}  // namespace vol2::server
