@@ -10,7 +10,9 @@ const $ = (id) => document.getElementById(id);
 const image = $('image');
 
 // What the page knows, also read by the browser tests.
-const viewer = (window.vol2Viewer = { framesShown: 0, last: null, settings: null, info: null, errors: [] });
+const viewer = (window.vol2Viewer = {
+  framesShown: 0, last: null, history: [], settings: null, version: 0, info: null, errors: [],
+});
 
 const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
 const connection = new Connection(wsUrl, {
@@ -43,6 +45,8 @@ function showFrame(header, blob) {
       bitmap.close();
       viewer.framesShown += 1;
       viewer.last = header;
+      viewer.history.push({ seq: header.seq, version: header.version, spacing: header.spacing });
+      if (viewer.history.length > 500) viewer.history.shift();
       showStats(header);
     })
     .catch((e) => showError(`cannot decode a frame: ${e}`))
@@ -103,9 +107,10 @@ function fillOptions(select, values, labels = values) {
   select.innerHTML = values.map((v, i) => `<option value="${v}">${labels[i]}</option>`).join('');
 }
 
-function applyState({ settings, info }) {
+function applyState({ settings, info, version }) {
   const first = !viewer.info;
   viewer.settings = settings;
+  viewer.version = version;
   viewer.info = info;
   if (first) setUpControls(info);
   $('mode').value = settings.mode;

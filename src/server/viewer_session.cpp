@@ -102,7 +102,8 @@ void ViewerSession::attach(const std::shared_ptr<ViewerClient>& client) {
 
 std::string ViewerSession::stateMessage() const {
   std::lock_guard lock(mutex_);
-  return json{{"type", "state"}, {"settings", settingsJson(settings_)}, {"info", info_}}.dump();
+  return json{{"type", "state"}, {"version", version_}, {"settings", settingsJson(settings_)}, {"info", info_}}
+      .dump();
 }
 
 std::string ViewerSession::viewJson() const {
@@ -131,6 +132,7 @@ std::string ViewerSession::handleMessage(const std::string& text) {
       std::lock_guard lock(mutex_);
       auto [lo, hi] = volume_.range();
       changes_ |= type == "view" ? applyView(m, settings_) : applySet(m, settings_, limits_, lo, hi);
+      ++version_;
     }
     wake_.notify_all();
     // every page shows the same settings; the camera alone is not echoed (it moves with every drag)
@@ -146,8 +148,9 @@ std::vector<std::shared_ptr<ViewerClient>> ViewerSession::liveClients() {
   std::vector<std::shared_ptr<ViewerClient>> live;
   std::erase_if(clients_, [&](const std::weak_ptr<ViewerClient>& w) {
     auto c = w.lock();
-    if (c) live.push_back(std::move(c));
-    return !c;
+    if (!c) return true;
+    live.push_back(std::move(c));
+    return false;
   });
   return live;
 }
@@ -156,7 +159,7 @@ void ViewerSession::broadcastText(const std::string& text) {
   for (auto& c : liveClients()) c->deliverText(text);
 }
 
-unsigned ViewerSession::takeChanges(ViewerSettings& current) {
+unsigned ViewerSession::takeChanges(ViewerSettings& current, std::uint64_t& version) {
   std::unique_lock lock(mutex_);
   RenderState& r = *render_;
   // Idle once the schedule is done, except to cycle the cine loop.
@@ -165,14 +168,15 @@ unsigned ViewerSession::takeChanges(ViewerSettings& current) {
   else wake_.wait(lock, [&] { return ready() || (r.scheduleDone && !r.cine.empty()); });
   if (stopping_) return 0;
   unsigned c = std::exchange(changes_, 0u);
-  if (c) current = settings_;
+  if (c) current = settings_, version = version_;
   return c;
 }
 
 void ViewerSession::renderLoop() {
   ViewerSettings current;
+  std::uint64_t version = 0;
   while (true) {
-    unsigned changes = takeChanges(current);
+    unsigned changes = takeChanges(current, version);
     {
       std::lock_guard lock(mutex_);
       if (stopping_) return;
@@ -180,7 +184,7 @@ void ViewerSession::renderLoop() {
     try {
       if (changes) restart(changes, current);
       if (render_->scheduleDone) replayCine();
-      else renderNext(current);
+      else renderNext(current, version);
     } catch (const std::exception& e) {
       // keep serving: say what failed and wait for the next change
       render_->scheduleDone = true;
@@ -204,7 +208,7 @@ void ViewerSession::restart(unsigned changes, const ViewerSettings& current) {
   r.scheduleDone = false;
 }
 
-void ViewerSession::renderNext(const ViewerSettings& current) {
+void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t version) {
   RenderState& r = *render_;
   auto step = r.schedule->next();
   if (!step) {
@@ -222,6 +226,7 @@ void ViewerSession::renderNext(const ViewerSettings& current) {
   double encodeMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   const PipelineStats& s = f.stats;
   json header{{"type", "frame"},
+              {"version", version},
               {"format", "jpeg"},
               {"width", f.image.width},
               {"height", f.image.height},

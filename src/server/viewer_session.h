@@ -48,9 +48,9 @@ class ViewerSession {
 
  private:
   void renderLoop();
-  unsigned takeChanges(ViewerSettings& current);
+  unsigned takeChanges(ViewerSettings& current, std::uint64_t& version);
   void restart(unsigned changes, const ViewerSettings& current);
-  void renderNext(const ViewerSettings& current);
+  void renderNext(const ViewerSettings& current, std::uint64_t version);
   void replayCine();
   void publish(const nlohmann::json& header, const std::string& image, const Image* shown);
   void broadcastText(const std::string& text);
@@ -65,6 +65,7 @@ class ViewerSession {
   std::condition_variable wake_;
   ViewerSettings settings_;
   unsigned changes_ = ~0u;  // everything, so that the first frame renders
+  std::uint64_t version_ = 1;  // counts accepted changes; each frame says which it shows
   bool stopping_ = false;
   std::vector<std::weak_ptr<ViewerClient>> clients_;
   std::shared_ptr<const EncodedFrame> lastFrame_;

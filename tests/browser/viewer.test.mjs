@@ -1,0 +1,164 @@
+// The viewer in real headless Chromium (the system's /usr/bin/chromium,
+// driven by playwright-core): it starts `vol2 serve` on a free port and acts
+// as a user would. Screenshots go to the artifacts folder.
+//
+//   node viewer.test.mjs VOL2_COMMAND ARTIFACT_DIR
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { mkdirSync } from 'node:fs';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const [vol2 = '../../build/vol2', artifacts = '../../build/test-artifacts'] = process.argv.slice(2);
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+mkdirSync(artifacts, { recursive: true });
+
+let server, browser, page;
+
+// Starts the server on port 0 and reads the address it prints.
+function startServer() {
+  return new Promise((resolve, reject) => {
+    const child = spawn(vol2, ['serve', 'shepp-logan:64', '--port', '0', '--size', '256x256'], { stdio: ['ignore', 'pipe', 'inherit'] });
+    let out = '';
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/[\d.]+:\d+\//);
+      if (m) resolve({ child, url: m[0] });
+    });
+    child.on('exit', (code) => reject(new Error(`vol2 serve exited with ${code} before printing its address`)));
+  });
+}
+
+before(async () => {
+  server = await startServer();
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--no-sandbox'] });
+  page = await browser.newPage({ viewport: { width: 1000, height: 800 } });
+  page.on('pageerror', (e) => console.error('page error:', e.message));
+  await page.goto(server.url);
+});
+
+after(async () => {
+  await browser?.close();
+  server?.child.kill();
+});
+
+// ---- helpers ---------------------------------------------------------------
+
+const shot = (name) => page.screenshot({ path: path.join(artifacts, `viewer-${name}.png`) });
+
+// The image canvas' pixels, RGB.
+const pixels = () =>
+  page.evaluate(() => {
+    const c = document.getElementById('image');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    return Array.from(d.filter((_, i) => i % 4 !== 3));
+  });
+
+const meanDifference = (a, b) => {
+  assert.equal(a.length, b.length, 'images of different sizes');
+  let sum = 0;
+  for (let i = 0; i < a.length; ++i) sum += Math.abs(a[i] - b[i]);
+  return sum / a.length;
+};
+
+// Waits for a full-resolution frame showing the settings of `version` or later.
+async function waitForConverged(version) {
+  await page.waitForFunction(
+    (v) => { const f = window.vol2Viewer.last; return f && f.version >= v && f.converged; },
+    version, { timeout: 30000 });
+}
+
+// Sends a "set" through the page's controls and waits for the server's echo.
+async function changeControl(action) {
+  const before = await page.evaluate(() => window.vol2Viewer.version);
+  await action();
+  await page.waitForFunction((v) => window.vol2Viewer.version > v, before, { timeout: 10000 });
+  return page.evaluate(() => window.vol2Viewer.version);
+}
+
+// ---- the tests, in the order a user meets them --------------------------------
+
+test('the page loads and shows a non-blank image', async () => {
+  await page.waitForFunction(() => window.vol2Viewer.framesShown > 0, null, { timeout: 10000 });
+  const p = await pixels();
+  const lit = p.filter((v) => v > 20).length;
+  assert.ok(lit > p.length * 0.02, `only ${lit} of ${p.length} channels lit`);
+  await shot('first-frame');
+});
+
+test('after a pause the refinement level reaches full resolution', async () => {
+  // a still image to compare against: no cine loop
+  const v = await changeControl(() => page.fill('#rock', '0').then(() => page.dispatchEvent('#rock', 'change')));
+  await waitForConverged(v);
+  assert.equal(await page.textContent('#level'), '1 px (finest)');
+  const spacings = await page.evaluate((v) => window.vol2Viewer.history.filter((h) => h.version >= v).map((h) => h.spacing), v);
+  assert.ok(spacings.some((s) => s > 1), `a coarse frame first, saw spacings ${spacings}`);
+  await shot('converged');
+});
+
+test('a drag changes the image, coarse while moving, then refines to full', async () => {
+  const before = await pixels();
+  const version = await page.evaluate(() => window.vol2Viewer.last.version);
+  const box = await page.locator('#image').boundingBox();
+  const [x, y] = [box.x + box.width / 2, box.y + box.height / 2];
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; ++i) await page.mouse.move(x + 12 * i, y + 4 * i);
+  await page.mouse.up();
+  await waitForConverged(version + 1);
+  const after = await pixels();
+  const d = meanDifference(before, after);
+  assert.ok(d > 1, `mean difference ${d} after orbiting`);
+  const spacings = await page.evaluate((v) => window.vol2Viewer.history.filter((h) => h.version > v).map((h) => h.spacing), version);
+  assert.ok(spacings.includes(16), `coarse frames while dragging, saw spacings ${spacings}`);
+  assert.equal(spacings.at(-1), 1);
+  await shot('after-drag');
+});
+
+test('changing the mode and an isosurface value changes the image', async () => {
+  const dvr = await pixels();
+  let v = await changeControl(() => page.selectOption('#mode', 'iso'));
+  await waitForConverged(v);
+  const iso = await pixels();
+  assert.ok(meanDifference(dvr, iso) > 1, 'iso differs from dvr');
+  await shot('iso');
+
+  const [lo, hi] = await page.evaluate(() => window.vol2Viewer.info.range);
+  v = await changeControl(async () => {
+    await page.fill('.iso-value', String(lo + 0.15 * (hi - lo)));
+    await page.dispatchEvent('.iso-value', 'change');
+  });
+  await waitForConverged(v);
+  const isoLow = await pixels();
+  assert.ok(meanDifference(iso, isoLow) > 1, 'a lower isovalue shows a different surface');
+  await shot('iso-lower-value');
+});
+
+test('the load bar graph appears when toggled', async () => {
+  assert.equal(await page.isVisible('#load-graph'), false);
+  const v = await changeControl(() => page.check('#overlay'));
+  await waitForConverged(v);
+  assert.equal(await page.isVisible('#load-graph'), true);
+  const barPixels = await page.evaluate(() => {
+    const c = document.getElementById('load-graph');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] > 100 || d[i + 1] > 100 || d[i + 2] > 100)) ++n;
+    return n;
+  });
+  assert.ok(barPixels > 50, `bars drawn (${barPixels} coloured pixels)`);
+  await shot('load-display');
+});
+
+test('the current image and view can be saved', async () => {
+  const png = await page.evaluate(async () => {
+    const r = await fetch('/snapshot.png');
+    const b = new Uint8Array(await r.arrayBuffer());
+    return { type: r.headers.get('content-type'), magic: Array.from(b.slice(1, 4)) };
+  });
+  assert.equal(png.type, 'image/png');
+  assert.deepEqual(png.magic, [80, 78, 71]);  // "PNG"
+  const view = await page.evaluate(() => fetch('/view.json').then((r) => r.json()));
+  for (const key of ['position', 'focal_point', 'view_up', 'view_angle']) assert.ok(key in view, key);
+});
