@@ -21,6 +21,22 @@ foreach(src ${VOL2_TEST_SOURCES})
   add_dependencies(${name} vol2-cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# the protocol test talks to the server in-process, with a Beast client
+target_link_libraries(serve_protocol_test PRIVATE Boost::headers)
+target_compile_definitions(serve_protocol_test PRIVATE VOL2_SOURCE_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
+
+# The viewer in headless Chromium: the system's browser, driven by
+# playwright-core (scripts/install-deps.sh installs both).
+find_program(NODE_EXECUTABLE node)
+set(VOL2_CHROMIUM /usr/bin/chromium)
+if(NODE_EXECUTABLE AND EXISTS ${VOL2_CHROMIUM} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/playwright-core)
+  add_test(NAME viewer_browser
+    COMMAND ${NODE_EXECUTABLE} viewer.test.mjs $<TARGET_FILE:vol2-cli> ${CMAKE_BINARY_DIR}/test-artifacts
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+  set_tests_properties(viewer_browser PROPERTIES TIMEOUT 300 ENVIRONMENT CHROMIUM=${VOL2_CHROMIUM})
+else()
+  message(STATUS "viewer_browser test skipped: needs node, ${VOL2_CHROMIUM} and npm ci in tests/browser")
+endif()
 
 # The installed package: headers, library, CMake config, the command.
 add_test(NAME install_and_embed

@@ -45,7 +45,7 @@ after(async () => {
 
 // ---- helpers ---------------------------------------------------------------
 
-const shot = (name) => page.screenshot({ path: path.join(artifacts, `viewer-${name}.png`) });
+const shot = (name) => page.screenshot({ path: path.join(artifacts, `viewer-${name}.png`), fullPage: true });
 
 // The image canvas' pixels, RGB.
 const pixels = () =>

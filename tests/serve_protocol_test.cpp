@@ -1,0 +1,355 @@
+// `vol2 serve`'s protocol against clients that misbehave: malformed JSON,
+// unknown messages, absurd values, a client that disconnects mid-frame, one
+// that never reads, twenty that come and go. Each gets a clear error or is
+// dropped, and a well-behaved client keeps receiving frames throughout.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "server/http_server.h"
+#include "test_support.h"
+#include "vol2/phantom.h"
+
+namespace net = boost::asio;
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+using tcp = net::ip::tcp;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+namespace {
+
+// A WebSocket client with a time limit on every read (an async read run for
+// at most that long), so that a server that stops answering fails the test
+// instead of hanging it.
+class Client {
+ public:
+  struct Message {
+    bool text = false;
+    std::string data;
+  };
+
+  explicit Client(int port) : ws_(ioc_) {
+    tcp::resolver resolver(ioc_);
+    net::connect(ws_.next_layer(), resolver.resolve("127.0.0.1", std::to_string(port)));
+    ws_.handshake("127.0.0.1", "/ws");
+  }
+
+  void send(const std::string& text) {
+    ws_.text(true);
+    ws_.write(net::buffer(text));
+  }
+  void sendBinary(const std::string& bytes) {
+    ws_.binary(true);
+    ws_.write(net::buffer(bytes));
+  }
+
+  std::optional<Message> read(std::chrono::milliseconds limit = 5000ms) {
+    beast::flat_buffer buffer;
+    std::optional<beast::error_code> result;
+    ws_.async_read(buffer, [&](beast::error_code ec, std::size_t) { result = ec; });
+    ioc_.restart();
+    ioc_.run_for(limit);
+    if (!result) {  // timed out: abandon the stream
+      ws_.next_layer().close();
+      ioc_.restart();
+      ioc_.run();
+      return std::nullopt;
+    }
+    if (*result) return std::nullopt;
+    return Message{ws_.got_text(), beast::buffers_to_string(buffer.data())};
+  }
+
+  // The next text message of `type`, skipping frames.
+  json readText(const std::string& type) {
+    for (int i = 0; i < 200; ++i) {
+      auto m = read();
+      if (!m) break;
+      if (!m->text) continue;
+      json j = json::parse(m->data);
+      if (j["type"] == type) return j;
+    }
+    ADD_FAILURE() << "no \"" << type << "\" message arrived";
+    return {};
+  }
+
+  // A reply to `text` that is an error (frames and state in between are skipped).
+  json errorFor(const std::string& text) {
+    send(text);
+    return readText("error");
+  }
+
+  // Leave without a close handshake: the TCP connection just ends (reset).
+  void vanish() {
+    beast::error_code ec;
+    ws_.next_layer().set_option(net::socket_base::linger(true, 0), ec);
+    ws_.next_layer().close(ec);
+  }
+  void close() { ws_.close(websocket::close_code::normal); }
+
+ private:
+  net::io_context ioc_;
+  websocket::stream<tcp::socket> ws_;
+};
+
+class ServeProtocol : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    vol2::Volume v = vol2::sheppLoganPhantom(64);
+    vol2::server::ViewerSettings s;
+    s.camera = s.home = vol2::Camera::fit(v);
+    s.options.width = s.options.height = 128;
+    auto [lo, hi] = v.range();
+    s.options.tf = vol2::TransferFunction::preset("default", lo, hi);
+    s.options.isos = {vol2::IsoSurface{lo + 0.5 * (hi - lo)}};
+    s.shape.casters = 2;
+    vol2::server::ServeOptions o;
+    o.port = 0;
+    o.webRoot = VOL2_SOURCE_WEB_DIR;
+    server = std::make_unique<vol2::server::ViewerServer>(std::move(v), s, o);
+  }
+  void TearDown() override { server.reset(); }
+
+  json settings(Client& c) {
+    c.send(R"({"type":"hello"})");
+    return c.readText("state")["settings"];
+  }
+
+  std::unique_ptr<vol2::server::ViewerServer> server;
+};
+
+}  // namespace
+
+TEST_F(ServeProtocol, HelloGetsTheStateAndFramesArriveAsHeaderThenJpeg) {
+  Client c(server->port());
+  json state = settings(c);
+  EXPECT_EQ(state["size"], json({128, 128}));
+  EXPECT_EQ(state["mode"], "dvr");
+  for (int frames = 0; frames < 3;) {
+    auto m = c.read();
+    ASSERT_TRUE(m);
+    if (!m->text) continue;
+    json h = json::parse(m->data);
+    if (h["type"] != "frame") continue;
+    EXPECT_EQ(h["format"], "jpeg");
+    EXPECT_EQ(h["width"], 128);
+    for (const char* key : {"seq", "version", "spacing", "rays", "ms", "casters", "converged"})
+      EXPECT_TRUE(h.contains(key)) << key;
+    auto image = c.read();
+    ASSERT_TRUE(image);
+    ASSERT_FALSE(image->text) << "the image follows its header";
+    ASSERT_GT(image->data.size(), 2u);
+    EXPECT_EQ((unsigned char)image->data[0], 0xFF);  // JPEG start of image
+    EXPECT_EQ((unsigned char)image->data[1], 0xD8);
+    ++frames;
+  }
+}
+
+TEST_F(ServeProtocol, EveryBadMessageGetsAClearErrorAndChangesNothing) {
+  Client c(server->port());
+  json before = settings(c);
+  const char* bad[] = {
+      "this is not JSON",
+      "{\"type\":",
+      "[1, 2, 3]",
+      "{}",
+      "{\"type\": 42}",
+      "{\"type\":\"launch-missiles\"}",
+      "{\"type\":\"set\",\"size\":[1000000,1000000]}",
+      "{\"type\":\"set\",\"size\":[4,4]}",
+      "{\"type\":\"set\",\"size\":\"big\"}",
+      "{\"type\":\"view\",\"camera\":{\"position\":[NaN,0,0],\"focal_point\":[0,0,0],\"view_up\":[0,0,1]}}",
+      "{\"type\":\"view\",\"camera\":{\"position\":[1e999,0,0],\"focal_point\":[0,0,0],\"view_up\":[0,0,1]}}",
+      "{\"type\":\"view\",\"camera\":{\"position\":[0,0,0],\"focal_point\":[0,0,0],\"view_up\":[0,0,1]}}",
+      "{\"type\":\"view\",\"camera\":{\"position\":[0,-1,0],\"focal_point\":[0,0,0],\"view_up\":[0,1,0]}}",
+      "{\"type\":\"view\",\"orbit\":{\"azimuth\":\"left\"}}",
+      "{\"type\":\"view\",\"dolly\":0}",
+      "{\"type\":\"view\",\"pan\":[1e300,0]}",
+      "{\"type\":\"view\",\"fly\":true}",
+      "{\"type\":\"set\",\"mode\":\"xray\"}",
+      "{\"type\":\"set\",\"isos\":[]}",
+      "{\"type\":\"set\",\"isos\":[{\"value\":1e308}]}",
+      "{\"type\":\"set\",\"isos\":[{\"value\":10,\"color\":\"purple\"}]}",
+      "{\"type\":\"set\",\"tf\":{\"RGBPoints\":[0,1]}}",
+      "{\"type\":\"set\",\"tf_preset\":\"rainbow\"}",
+      "{\"type\":\"set\",\"lights\":[{\"direction\":[0,0,0]}]}",
+      "{\"type\":\"set\",\"filter\":\"lanczos\"}",
+      "{\"type\":\"set\",\"refine\":[3,1]}",
+      "{\"type\":\"set\",\"refine\":[1,16]}",
+      "{\"type\":\"set\",\"partial\":33}",
+      "{\"type\":\"set\",\"casters\":100000}",
+      "{\"type\":\"set\",\"compositors\":0}",
+      "{\"type\":\"set\",\"threshold\":-1}",
+      "{\"type\":\"set\",\"overlay\":\"yes\"}",
+      "{\"type\":\"set\",\"unknown_setting\":1}",
+      // valid fields with one invalid one: none of them may be applied
+      "{\"type\":\"set\",\"mode\":\"iso\",\"filter\":\"box\",\"size\":[10,10]}",
+  };
+  for (const char* text : bad) {
+    json e = c.errorFor(text);
+    ASSERT_FALSE(e.is_null()) << text;
+    EXPECT_FALSE(e["message"].get<std::string>().empty()) << text;
+  }
+  c.sendBinary("\x01\x02\x03");
+  EXPECT_NE(c.readText("error")["message"].get<std::string>().find("binary"), std::string::npos);
+  EXPECT_EQ(settings(c), before) << "a refused message must change nothing";
+}
+
+TEST_F(ServeProtocol, NamedFieldsAppearInTheError) {
+  Client c(server->port());
+  std::string m = c.errorFor(R"({"type":"set","size":[1000000,1000000]})")["message"];
+  EXPECT_NE(m.find("size"), std::string::npos) << m;
+  m = c.errorFor(R"({"type":"frobnicate"})")["message"];
+  EXPECT_NE(m.find("frobnicate"), std::string::npos) << m;
+}
+
+TEST_F(ServeProtocol, ValidSettingsAreAppliedAndSharedWithEveryClient) {
+  Client a(server->port()), b(server->port());
+  settings(a);
+  settings(b);
+  a.send(R"({"type":"set","mode":"iso","isos":[{"value":40,"color":"#ff0000","opacity":0.5}],"refine":[8,2]})");
+  json seenByB = b.readText("state")["settings"];
+  EXPECT_EQ(seenByB["mode"], "iso");
+  EXPECT_EQ(seenByB["refine"], json({8, 2}));
+  EXPECT_DOUBLE_EQ(seenByB["isos"][0]["value"].get<double>(), 40);
+  EXPECT_FLOAT_EQ(seenByB["isos"][0]["color"][0].get<float>(), 1.0f);
+  // the view is shared too: b saves what a turned
+  json camera0 = settings(b)["camera"];
+  a.send(R"({"type":"view","orbit":{"azimuth":30}})");
+  b.send(R"({"type":"save-view"})");
+  json camera1 = b.readText("view")["camera"];
+  EXPECT_NE(camera0["position"], camera1["position"]);
+}
+
+TEST_F(ServeProtocol, AGoodClientKeepsGettingFramesWhileOthersMisbehave) {
+  Client good(server->port());
+  settings(good);
+  std::atomic<bool> done{false};
+  std::atomic<int> framesSeen{0};
+  double longestGap = 0;
+  std::thread reader([&] {
+    auto last = Clock::now();
+    while (!done) {
+      auto m = good.read(3000ms);
+      auto now = Clock::now();
+      if (!m) {
+        longestGap = 1e9;  // the server stopped answering altogether
+        return;
+      }
+      if (m->text) continue;
+      longestGap = std::max(longestGap, std::chrono::duration<double>(now - last).count());
+      last = now;
+      ++framesSeen;
+    }
+  });
+
+  // A client that steers the view every 150 ms and never reads what it is sent.
+  Client driver(server->port());
+  std::thread steering([&] {
+    for (int i = 0; !done; ++i) {
+      driver.send(json{{"type", "view"}, {"orbit", {{"azimuth", i % 2 ? 3 : -3}}}}.dump());
+      std::this_thread::sleep_for(150ms);
+    }
+  });
+
+  // one that leaves in the middle of a frame: after its header, before its image
+  {
+    Client c(server->port());
+    for (int i = 0; i < 50; ++i) {
+      auto m = c.read();
+      ASSERT_TRUE(m);
+      if (m->text && json::parse(m->data)["type"] == "frame") break;
+    }
+    c.vanish();
+  }
+  // twenty that come and go, some politely, some not, some saying something wrong first
+  for (int i = 0; i < 20; ++i) {
+    Client c(server->port());
+    if (i % 3 == 0) c.send("{broken");
+    if (i % 3 == 1) c.send(R"({"type":"hello"})");
+    if (i % 4 == 0) c.read(1000ms);
+    if (i % 2) c.close();
+    else c.vanish();
+  }
+  // and a connection that is not HTTP at all
+  {
+    net::io_context ioc;
+    tcp::socket raw(ioc);
+    raw.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server->port()));
+    net::write(raw, net::buffer(std::string("\x16\x03\x01 not http\r\n\r\n")));
+  }
+  std::this_thread::sleep_for(1500ms);
+  done = true;
+  steering.join();
+  reader.join();
+  EXPECT_GT(framesSeen, 5);
+  EXPECT_LT(longestGap, 1.0) << "the good client waited too long for a frame";
+
+  // the server still answers a newcomer
+  Client late(server->port());
+  EXPECT_EQ(settings(late)["mode"], "dvr");
+}
+
+TEST_F(ServeProtocol, SnapshotAndViewAreServedOverHttp) {
+  Client c(server->port());
+  c.readText("frame");  // at least one frame rendered
+  net::io_context ioc;
+  auto get = [&](const std::string& target) {
+    beast::tcp_stream s(ioc);
+    s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server->port()));
+    beast::http::request<beast::http::empty_body> req{beast::http::verb::get, target, 11};
+    req.set(beast::http::field::host, "127.0.0.1");
+    beast::http::write(s, req);
+    beast::flat_buffer b;
+    beast::http::response<beast::http::string_body> res;
+    beast::http::read(s, b, res);
+    return res;
+  };
+  auto png = get("/snapshot.png");
+  EXPECT_EQ(png.result_int(), 200);
+  EXPECT_EQ(png.body().substr(1, 3), "PNG");
+  auto view = get("/view.json");
+  EXPECT_EQ(view.result_int(), 200);
+  EXPECT_NO_THROW(vol2::Camera::fromJson(view.body(), "view.json"));
+  EXPECT_EQ(get("/index.html").result_int(), 200);
+  EXPECT_EQ(get("/../CMakeLists.txt").result_int(), 400);
+  EXPECT_EQ(get("/no-such-file.js").result_int(), 404);
+}
+
+// ---- the command ----------------------------------------------------------------
+
+namespace {
+void expectOneLineError(const vol2::test::CommandResult& r, const std::string& names) {
+  EXPECT_EQ(r.status, 2) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
+  EXPECT_NE(r.err.find(names), std::string::npos) << "the message should name " << names << ": " << r.err;
+}
+}  // namespace
+
+TEST(ServeCommand, APortInUseIsOneLineAndStatus2) {
+  net::io_context ioc;
+  tcp::acceptor taken(ioc, tcp::endpoint(net::ip::make_address("127.0.0.1"), 0));
+  int port = taken.local_endpoint().port();
+  auto r = vol2::test::runCli("serve shepp-logan:16 --port " + std::to_string(port));
+  expectOneLineError(r, "port " + std::to_string(port));
+  EXPECT_NE(r.err.find("in use"), std::string::npos) << r.err;
+}
+
+class ServeCommandFiles : public vol2::test::ScratchFolderTest {};
+
+TEST_F(ServeCommandFiles, AnUnreadableFileIsOneLineAndStatus2) {
+  expectOneLineError(vol2::test::runCli("serve '" + at("missing.nrrd") + "' --port 0"), "missing.nrrd");
+  vol2::test::writeFile(at("garbage.nrrd"), "NRRD0004\ntype: nonsense\n");
+  expectOneLineError(vol2::test::runCli("serve '" + at("garbage.nrrd") + "' --port 0"), "garbage.nrrd");
+  expectOneLineError(vol2::test::runCli("serve shepp-logan:16 --port 0 --web '" + dir + "'"), "--web");
+}
