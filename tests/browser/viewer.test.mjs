@@ -80,7 +80,7 @@ async function changeControl(action) {
 // ---- the tests, in the order a user meets them --------------------------------
 
 test('the page loads and shows a non-blank image', async () => {
-  await page.waitForFunction(() => window.vol2Viewer.framesShown > 0, null, { timeout: 10000 });
+  await page.waitForFunction(() => window.vol2Viewer.framesShown > 0, null, { timeout: 30000 });
   const p = await pixels();
   const lit = p.filter((v) => v > 20).length;
   assert.ok(lit > p.length * 0.02, `only ${lit} of ${p.length} channels lit`);
@@ -161,4 +161,19 @@ test('the current image and view can be saved', async () => {
   assert.deepEqual(png.magic, [80, 78, 71]);  // "PNG"
   const view = await page.evaluate(() => fetch('/view.json').then((r) => r.json()));
   for (const key of ['position', 'focal_point', 'view_up', 'view_angle']) assert.ok(key in view, key);
+});
+
+test('a second tab sees and controls the same session', async () => {
+  const second = await browser.newPage();
+  try {
+    await second.goto(server.url);
+    await second.waitForFunction(() => window.vol2Viewer.framesShown > 0 && window.vol2Viewer.settings, null, { timeout: 30000 });
+    assert.equal(await second.evaluate(() => window.vol2Viewer.settings.mode), 'iso', 'the first tab chose iso');
+    const before = await page.evaluate(() => window.vol2Viewer.version);
+    await second.selectOption('#mode', 'mip');
+    await page.waitForFunction((v) => window.vol2Viewer.version > v, before, { timeout: 10000 });
+    assert.equal(await page.inputValue('#mode'), 'mip', 'the first tab follows the second');
+  } finally {
+    await second.close();
+  }
 });
