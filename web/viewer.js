@@ -163,7 +163,8 @@ function setUpControls(info) {
   onChange('overlay', (e) => ({ overlay: e.checked }));
   onChange('tf-preset', (e) => (e.value ? { tf_preset: e.value } : {}));
   for (const id of ['refine-on', 'refine-from', 'refine-to']) onChange(id, refineSetting);
-  for (const id of ['light-azimuth', 'light-elevation']) $(id).addEventListener('input', sendLight);
+  const lightSoon = oncePerAnimationFrame(sendLight);
+  for (const id of ['light-azimuth', 'light-elevation']) $(id).addEventListener('input', lightSoon);
   $('add-iso').addEventListener('click', addIso);
   $('tf-load').addEventListener('change', loadTransferFunction);
   $('tf-save').addEventListener('click', () => download('vol2-tf.json', JSON.stringify([viewer.settings.tf], null, 1)));
@@ -172,6 +173,16 @@ function setUpControls(info) {
 function refineSetting() {
   const from = Number($('refine-from').value), to = Number($('refine-to').value);
   return { refine: $('refine-on').checked ? [Math.max(from, to), to] : [to, to] };
+}
+
+// A slider sends while it moves, but at most once per displayed frame.
+function oncePerAnimationFrame(fn) {
+  let pending = false;
+  return () => {
+    if (pending) return;
+    pending = true;
+    requestAnimationFrame(() => { pending = false; fn(); });
+  };
 }
 
 // ---- light: two angles in camera space (0, 0: a headlight) ------------------

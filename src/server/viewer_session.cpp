@@ -76,6 +76,8 @@ ViewerSession::ViewerSession(Volume volume, const ViewerSettings& initial, const
              {"compositors", limits.maxCompositors},
              {"isos", limits.maxIsos},
              {"reshape", limits.reshape}}}};
+  // the nodes start before the server says where it is, so that the first frame comes at once
+  render_->pipeline = std::make_unique<Pipeline>(volume_, initial.shape);
   thread_ = std::thread([this] { renderLoop(); });
 }
 
@@ -196,7 +198,7 @@ void ViewerSession::renderLoop() {
 
 void ViewerSession::restart(unsigned changes, const ViewerSettings& current) {
   RenderState& r = *render_;
-  if (!r.pipeline || (changes & ShapeChange)) {
+  if (changes & ShapeChange) {
     r.pipeline.reset();  // the old nodes stop before the new ones start
     r.pipeline = std::make_unique<Pipeline>(volume_, current.shape);
   }

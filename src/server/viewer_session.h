@@ -64,7 +64,7 @@ class ViewerSession {
   mutable std::mutex mutex_;  // guards what follows up to the render thread
   std::condition_variable wake_;
   ViewerSettings settings_;
-  unsigned changes_ = ~0u;  // everything, so that the first frame renders
+  unsigned changes_ = ViewChange | RenderChange | ScheduleChange;  // so that the first frame renders
   std::uint64_t version_ = 1;  // counts accepted changes; each frame says which it shows
   bool stopping_ = false;
   std::vector<std::weak_ptr<ViewerClient>> clients_;
