@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "server/http_server.h"
+#include "server/outbox.h"
 #include "test_support.h"
 #include "vol2/phantom.h"
 
@@ -228,6 +229,51 @@ TEST_F(ServeProtocol, ValidSettingsAreAppliedAndSharedWithEveryClient) {
   b.send(R"({"type":"save-view"})");
   json camera1 = b.readText("view")["camera"];
   EXPECT_NE(camera0["position"], camera1["position"]);
+}
+
+// The next frame header showing settings `version` or later.
+json frameOfVersion(Client& c, std::uint64_t version) {
+  for (int i = 0; i < 400; ++i) {
+    json h = c.readText("frame");
+    if (h.is_null() || h["version"].get<std::uint64_t>() >= version) return h;
+  }
+  return {};
+}
+
+TEST_F(ServeProtocol, ThePipelineIsReshapedAndResizedFromThePage) {
+  Client c(server->port());
+  settings(c);
+  c.send(R"({"type":"set","casters":3,"compositors":2,"balance":"rows","size":[96,64]})");
+  std::uint64_t version = c.readText("state")["version"];
+  json h = frameOfVersion(c, version);
+  ASSERT_FALSE(h.is_null());
+  EXPECT_EQ(h["casters"].size(), 3u);
+  EXPECT_EQ(h["balance"], "rows");
+  EXPECT_EQ(h["width"], 96);
+  EXPECT_EQ(h["height"], 64);
+}
+
+TEST(Outbox, KeepsOnlyTheNewestFrameAndAShortQueueOfTexts) {
+  vol2::server::Outbox box;
+  auto frame = [](const char* name) { return std::make_shared<const vol2::server::EncodedFrame>(vol2::server::EncodedFrame{name, ""}); };
+  EXPECT_TRUE(box.offerFrame(frame("1")));  // was empty: the writer must be woken
+  EXPECT_FALSE(box.offerFrame(frame("2")));
+  EXPECT_FALSE(box.pushText("state"));
+  EXPECT_FALSE(box.offerFrame(frame("3")));
+  EXPECT_EQ(box.framesDropped(), 2u);
+  auto first = box.take();
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->text, "state") << "texts go first";
+  auto second = box.take();
+  ASSERT_TRUE(second && second->frame);
+  EXPECT_EQ(second->frame->header, "3") << "the newest frame, never an older one";
+  EXPECT_FALSE(box.take());
+  for (std::size_t i = 0; i < 3 * vol2::server::Outbox::kMaxTexts; ++i) box.pushText(std::to_string(i));
+  std::size_t queued = 0;
+  std::string last;
+  while (auto item = box.take()) ++queued, last = item->text;
+  EXPECT_EQ(queued, vol2::server::Outbox::kMaxTexts) << "a client that never reads cannot grow the queue";
+  EXPECT_EQ(last, std::to_string(3 * vol2::server::Outbox::kMaxTexts - 1));
 }
 
 TEST_F(ServeProtocol, AGoodClientKeepsGettingFramesWhileOthersMisbehave) {
