@@ -14,3 +14,4 @@ tf='0:0,0,0,0;40:0,0,0,0;51:0.5,0.5,0.6,0.01;70:1,0.4,0.2,0.15;110:1,0.9,0.4,0.6
   --refine 16:1 --adaptive partial --quality --frames-out vol2-demo-frames -o vol2-demo-refined.png \
   --stats vol2-demo-refined.json
 echo "vol2: the head phantom is in vol2-demo.png (shaded DVR); its refinement levels are in vol2-demo-frames/"
+echo "vol2: to turn it yourself, run ./build/vol2 serve and open the address it prints"

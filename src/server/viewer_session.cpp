@@ -198,7 +198,7 @@ void ViewerSession::renderLoop() {
 
 void ViewerSession::restart(unsigned changes, const ViewerSettings& current) {
   RenderState& r = *render_;
-  if (changes & ShapeChange) {
+  if (!r.pipeline || (changes & ShapeChange)) {  // also after a failed start of new nodes
     r.pipeline.reset();  // the old nodes stop before the new ones start
     r.pipeline = std::make_unique<Pipeline>(volume_, current.shape);
   }
