@@ -226,6 +226,8 @@ TEST_F(ServeProtocol, ValidSettingsAreAppliedAndSharedWithEveryClient) {
   // the view is shared too: b saves what a turned
   json camera0 = settings(b)["camera"];
   a.send(R"({"type":"view","orbit":{"azimuth":30}})");
+  a.send(R"({"type":"save-view"})");
+  a.readText("view");  // a's messages are handled in order: its turn is done
   b.send(R"({"type":"save-view"})");
   json camera1 = b.readText("view")["camera"];
   EXPECT_NE(camera0["position"], camera1["position"]);
