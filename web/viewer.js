@@ -70,6 +70,7 @@ function showStats(h) {
   $('level').textContent = levelText(h);
   $('level').dataset.spacing = h.spacing;
   $('rays').textContent = h.rays.toLocaleString();
+  $('clients').textContent = h.clients;
   $('stages').innerHTML = Object.entries(h.ms)
     .map(([stage, ms]) => `<tr><td>${stage}</td><td>${ms.toFixed(1)} ms</td></tr>`).join('');
   if (!$('load-graph').hidden) drawLoadGraph($('load-graph'), h.casters);

@@ -274,13 +274,15 @@ void ViewerSession::publish(const json& header, const std::string& image, const 
   auto now = Clock::now();
   h["interval_ms"] = std::chrono::duration<double, std::milli>(now - r.lastFrame).count();
   r.lastFrame = now;
+  auto clients = liveClients();
+  h["clients"] = clients.size();  // pages sharing this session
   auto frame = std::make_shared<const EncodedFrame>(EncodedFrame{h.dump(), image});
   {
     std::lock_guard lock(mutex_);
     lastFrame_ = frame;
     if (shown) lastImage_ = *shown;
   }
-  for (auto& c : liveClients()) c->deliverFrame(frame);
+  for (auto& c : clients) c->deliverFrame(frame);
 }
 
 }  // namespace vol2::server
