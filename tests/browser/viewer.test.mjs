@@ -169,12 +169,13 @@ test('a second tab sees and controls the same session', async () => {
     await second.goto(server.url);
     await second.waitForFunction(() => window.vol2Viewer.framesShown > 0 && window.vol2Viewer.settings, null, { timeout: 30000 });
     assert.equal(await second.evaluate(() => window.vol2Viewer.settings.mode), 'iso', 'the first tab chose iso');
-    await second.waitForFunction(() => window.vol2Viewer.last.clients === 2, null, { timeout: 10000 });
-    assert.equal(await second.textContent('#clients'), '2');
     const before = await page.evaluate(() => window.vol2Viewer.version);
     await second.selectOption('#mode', 'mip');
     await page.waitForFunction((v) => window.vol2Viewer.version > v, before, { timeout: 10000 });
     assert.equal(await page.inputValue('#mode'), 'mip', 'the first tab follows the second');
+    // frames rendered since then count both pages
+    await second.waitForFunction(() => window.vol2Viewer.last.clients === 2, null, { timeout: 10000 });
+    assert.equal(await second.textContent('#clients'), '2');
   } finally {
     await second.close();
   }
