@@ -16,6 +16,7 @@
 
 #include "server/http_server.h"
 #include "server/outbox.h"
+#include "server/protocol.h"
 #include "test_support.h"
 #include "vol2/phantom.h"
 
@@ -276,6 +277,33 @@ TEST(Outbox, KeepsOnlyTheNewestFrameAndAShortQueueOfTexts) {
   while (auto item = box.take()) ++queued, last = item->text;
   EXPECT_EQ(queued, vol2::server::Outbox::kMaxTexts) << "a client that never reads cannot grow the queue";
   EXPECT_EQ(last, std::to_string(3 * vol2::server::Outbox::kMaxTexts - 1));
+}
+
+TEST(Protocol, DollyPanAndResetMoveTheCameraAsTheyShould) {
+  vol2::server::ViewerSettings s;
+  s.camera = s.home = vol2::Camera{};  // at (0,-1,0) looking at the origin, z up
+  vol2::server::applyView(json::parse(R"({"type":"view","dolly":2})"), s);
+  EXPECT_NEAR(glm::length(s.camera.position - s.camera.focalPoint), 0.5, 1e-12) << "dolly 2 halves the distance";
+  vol2::server::applyView(json::parse(R"({"type":"view","pan":[0,0.5]})"), s);
+  // half a view height at the focal distance, with the scene moving up: the camera goes down
+  double height = 2 * 0.5 * std::tan(glm::radians(15.0));
+  EXPECT_NEAR(s.camera.focalPoint.z, -0.5 * height, 1e-12);
+  EXPECT_NEAR(s.camera.position.z, -0.5 * height, 1e-12);
+  EXPECT_NEAR(glm::length(s.camera.position - s.camera.focalPoint), 0.5, 1e-12) << "a pan keeps the distance";
+  vol2::server::applyView(json::parse(R"({"type":"view","reset":true})"), s);
+  EXPECT_EQ(s.camera.position, s.home.position);
+  EXPECT_EQ(s.camera.focalPoint, s.home.focalPoint);
+}
+
+TEST(Protocol, AServerWithAFixedShapeRefusesCastersAndCompositors) {
+  vol2::server::ViewerSettings s;
+  vol2::server::ServerLimits fixed;
+  fixed.reshape = false;
+  EXPECT_THROW(vol2::server::applySet(json::parse(R"({"type":"set","casters":2})"), s, fixed, 0, 1),
+               vol2::server::ProtocolError);
+  EXPECT_EQ(vol2::server::applySet(json::parse(R"({"type":"set","balance":"rows"})"), s, fixed, 0, 1),
+            unsigned(vol2::server::ShapeChange));
+  EXPECT_EQ(s.shape.balance, vol2::Balance::Rows);
 }
 
 TEST_F(ServeProtocol, AGoodClientKeepsGettingFramesWhileOthersMisbehave) {
