@@ -161,14 +161,14 @@ void ViewerSession::broadcastText(const std::string& text) {
   for (auto& c : liveClients()) c->deliverText(text);
 }
 
-unsigned ViewerSession::takeChanges(ViewerSettings& current, std::uint64_t& version) {
+std::optional<unsigned> ViewerSession::takeChanges(ViewerSettings& current, std::uint64_t& version) {
   std::unique_lock lock(mutex_);
   RenderState& r = *render_;
   // Idle once the schedule is done, except to cycle the cine loop.
   auto ready = [&] { return stopping_ || changes_ || !r.scheduleDone; };
   if (r.scheduleDone && !r.cine.empty()) wake_.wait_for(lock, std::chrono::milliseconds(120), ready);
   else wake_.wait(lock, [&] { return ready() || (r.scheduleDone && !r.cine.empty()); });
-  if (stopping_) return 0;
+  if (stopping_) return std::nullopt;
   unsigned c = std::exchange(changes_, 0u);
   if (c) current = settings_, version = version_;
   return c;
@@ -177,14 +177,9 @@ unsigned ViewerSession::takeChanges(ViewerSettings& current, std::uint64_t& vers
 void ViewerSession::renderLoop() {
   ViewerSettings current;
   std::uint64_t version = 0;
-  while (true) {
-    unsigned changes = takeChanges(current, version);
-    {
-      std::lock_guard lock(mutex_);
-      if (stopping_) return;
-    }
+  while (auto changes = takeChanges(current, version)) {
     try {
-      if (changes) restart(changes, current);
+      if (*changes) restart(*changes, current);
       if (render_->scheduleDone) replayCine();
       else renderNext(current, version);
     } catch (const std::exception& e) {

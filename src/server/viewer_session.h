@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -48,7 +49,9 @@ class ViewerSession {
 
  private:
   void renderLoop();
-  unsigned takeChanges(ViewerSettings& current, std::uint64_t& version);
+  // Waits for something to do; the Change bits since last time (0: none, go
+  // on with the schedule or the cine loop), or nothing when stopping.
+  std::optional<unsigned> takeChanges(ViewerSettings& current, std::uint64_t& version);
   void restart(unsigned changes, const ViewerSettings& current);
   void renderNext(const ViewerSettings& current, std::uint64_t version);
   void replayCine();
