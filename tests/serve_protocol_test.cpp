@@ -347,15 +347,22 @@ TEST_F(ServeProtocol, AGoodClientKeepsGettingFramesWhileOthersMisbehave) {
     }
     c.vanish();
   }
-  // twenty that come and go, some politely, some not, some saying something wrong first
-  for (int i = 0; i < 20; ++i) {
-    Client c(server->port());
-    if (i % 3 == 0) c.send("{broken");
-    if (i % 3 == 1) c.send(R"({"type":"hello"})");
-    if (i % 4 == 0) c.read(1000ms);
-    if (i % 2) c.close();
-    else c.vanish();
-  }
+  // twenty that come and go at once, some politely, some not, some saying something wrong first
+  std::vector<std::thread> visitors;
+  for (int i = 0; i < 20; ++i)
+    visitors.emplace_back([&, i] {
+      try {
+        Client c(server->port());
+        if (i % 3 == 0) c.send("{broken");
+        if (i % 3 == 1) c.send(R"({"type":"hello"})");
+        if (i % 4 == 0) c.read(1000ms);
+        if (i % 2) c.close();
+        else c.vanish();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "visitor " << i << " could not connect or leave: " << e.what();
+      }
+    });
+  for (auto& t : visitors) t.join();
   // and a connection that is not HTTP at all
   {
     net::io_context ioc;
