@@ -219,6 +219,7 @@ TEST_F(ServeProtocol, ValidSettingsAreAppliedAndSharedWithEveryClient) {
   settings(a);
   settings(b);
   a.send(R"({"type":"set","mode":"iso","isos":[{"value":40,"color":"#ff0000","opacity":0.5}],"refine":[8,2]})");
+  a.readText("ack");  // the sender hears that its change is in
   json seenByB = b.readText("state")["settings"];
   EXPECT_EQ(seenByB["mode"], "iso");
   EXPECT_EQ(seenByB["refine"], json({8, 2}));

@@ -18,10 +18,18 @@ const wsUrl = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.hos
 const connection = new Connection(wsUrl, {
   onFrame: showFrame,
   onMessage: receive,
-  onStatus: (text) => { $('connection').textContent = text; },
+  onStatus: (text) => { $('connection').textContent = text; unacknowledged = 0; },
 });
 const send = (message) => connection.send(message);
-const set = (fields) => send({ type: 'set', ...fields });
+
+// The controls follow the server's state, but not while a change of this
+// page's own is on its way: an older state would undo what the user just
+// did. The server acknowledges each "set" after the state that includes it.
+let unacknowledged = 0, latestState = null;
+function set(fields) {
+  unacknowledged += 1;
+  send({ type: 'set', ...fields });
+}
 
 new CameraControl(image, send);
 const tfEditor = new TransferFunctionEditor($('tf-editor'), (tf) => set({ tf }));
@@ -78,9 +86,19 @@ function showStats(h) {
 
 // ---- messages ------------------------------------------------------------
 
+let appliedState = null;
 function receive(message) {
-  if (message.type === 'state') applyState(message);
-  else if (message.type === 'error') showError(message.message);
+  if (message.type === 'state') latestState = message;
+  // a refused change is answered by an error instead: the controls then
+  // return to the server's settings
+  if (message.type === 'ack' || message.type === 'error') unacknowledged = Math.max(0, unacknowledged - 1);
+  const refused = message.type === 'error' && appliedState;
+  if ((latestState || refused) && unacknowledged === 0) {
+    appliedState = latestState || appliedState;
+    latestState = null;
+    applyState(appliedState);
+  }
+  if (message.type === 'error') showError(message.message);
   else if (message.type === 'view') download('vol2-view.json', JSON.stringify(message.camera, null, 1));
 }
 

@@ -137,9 +137,11 @@ std::string ViewerSession::handleMessage(const std::string& text) {
       ++version_;
     }
     wake_.notify_all();
-    // every page shows the same settings; the camera alone is not echoed (it moves with every drag)
-    if (type == "set") broadcastText(stateMessage());
-    return {};
+    if (type == "view") return {};  // the camera is not echoed: it moves with every drag
+    // every page shows the same settings; the sender also learns that its
+    // change is in them (its own controls wait for that before following)
+    broadcastText(stateMessage());
+    return json{{"type", "ack"}}.dump();
   } catch (const std::exception& e) {
     return json{{"type", "error"}, {"message", e.what()}}.dump();
   }
