@@ -6,6 +6,7 @@ namespace vol2::app {
 int runInfo(const CommandLine& cl);
 int runRender(const CommandLine& cl);
 int runBench(const CommandLine& cl);
+int runServe(const CommandLine& cl);
 // The command named on the command line.
 int runCommand(const CommandLine& cl);
 // Under an MPI launcher: rank 0 runs the command, the other ranks the nodes

@@ -23,6 +23,7 @@ namespace vol2::app {
 int runCommand(const CommandLine& cl) {
   if (cl.command == "info") return runInfo(cl);
   if (cl.command == "render") return runRender(cl);
+  if (cl.command == "serve") return runServe(cl);
   return runBench(cl);
 }
 

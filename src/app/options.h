@@ -14,7 +14,7 @@
 namespace vol2::app {
 
 struct CommandLine {
-  std::string command;                // info, render, bench
+  std::string command;                // info, render, bench, serve
   std::string input;                  // file, folder or generated volume; empty: the default
   std::optional<RawLayout> raw;
   std::string output;                 // -o
@@ -44,6 +44,11 @@ struct CommandLine {
   bool quality = false;
   std::string adaptive = "off";
   float threshold = 0.05f;
+  // serve: where to listen, the page's folder, whether clients may reshape the pipeline
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  std::string webDir;
+  bool fixedShape = false;
   double memoryPerRankMiB = 0;        // MPI: choose the slab count so that a rank's part fits
   // under MPI with slabs: what rank 0 read before running the command
   std::shared_ptr<const Volume> preloaded;
