@@ -44,5 +44,12 @@ local = {r["spacing"]: r for r in f4 if r["ranks"] == 1}
 remote = {r["spacing"]: r for r in f4 if r["ranks"] > 1}
 for s in sorted(local):
     print(f"| {s} | {local[s]['fps']:.1f} | {remote[s]['fps']:.1f} | {local[s]['bytes_per_frame']} |")
+print("\nBytes a frame, by the stage that sends them (in process, last frame of the orbit, one sample per pixel):\n")
+print("| volume | front end | master | casters | compositors | resampler |")
+print("|---|---:|---:|---:|---:|---:|")
+for r in rows("frames.jsonl"):
+    if r["ranks"] == 1:
+        b = r["bytes_by_stage_last_frame"]
+        print(f"| {r['volume']}^3 | {b['front_end']} | {b['master']} | {b['casters']} | {b['compositors']} | {b['resampler']} |")
 PY
 echo "wrote bench/mpi.md"

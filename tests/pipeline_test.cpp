@@ -93,6 +93,24 @@ TEST(Pipeline, CoarseSpacingCastsOnlyTheCoarseGrid) {
   EXPECT_EQ(f.image.width, o.width);
 }
 
+// Bytes by stage add up to all bytes, and follow the message sizes: each of
+// the slabs' casters sends a segment (at least 32 bytes) per sample, the
+// compositors and the resampler colour and depth (20 bytes) per pixel.
+TEST(Pipeline, BytesByStageAddUpAndFollowTheMessages) {
+  vol2::Volume v = testVolume();
+  vol2::RenderOptions o = optionsFor(v, "dvr");
+  vol2::Pipeline pipeline(v, {3, 4, 2, vol2::Balance::Squares});
+  vol2::FrameResult f = pipeline.render(vol2::Camera::fit(v), o);
+  const auto& b = f.stats.bytesByStage;
+  EXPECT_EQ(b.frontEnd + b.master + b.casters + b.compositors + b.resampler, f.stats.bytesSent);
+  const std::size_t pixels = std::size_t(o.width) * o.height;
+  EXPECT_GE(b.casters, 2 * pixels * 32);
+  EXPECT_GE(b.compositors, pixels * 20);
+  EXPECT_LT(b.compositors, pixels * 20 + 4096);
+  EXPECT_GE(b.resampler, pixels * 20);
+  EXPECT_LT(b.master + b.frontEnd, pixels) << "control messages are small";
+}
+
 // A volume whose material sits in one corner: the squares there cost most.
 TEST(Pipeline, SquaresGoOutInDescendingPreviousCost) {
   vol2::Volume v = vol2::Volume::allocate({96, 64, 96}, vol2::VoxelType::UInt8);

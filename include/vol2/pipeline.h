@@ -49,6 +49,10 @@ struct PipelineStats {
   double compositeSeconds = 0, resampleSeconds = 0;
   double frameSeconds = 0;               // request to finished image, at the front end
   std::size_t bytesSent = 0;             // by all nodes during the frame
+  // the same by the stage that sent them (over MPI: rank 0's nodes only)
+  struct StageBytes {
+    std::size_t frontEnd = 0, master = 0, casters = 0, compositors = 0, resampler = 0;
+  } bytesByStage;
   // Adaptive sampling: rays one per sample of the level (every slab) would
   // have cast, less those cast (negative where the squares' replicated edges
   // cost more than subdivision saved); 0 without adaptive sampling.
@@ -102,6 +106,8 @@ class Pipeline {
   void update(const Volume& volume);
 
  private:
+  std::vector<std::size_t> bytesByNode() const;
+  PipelineStats::StageBytes bytesByStage(const std::vector<std::size_t>& before) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -214,10 +214,12 @@ int runBench(const CommandLine& cl) {
       std::cout << j.dump() << std::endl;
     }
     if (pipeline) {
+      nlohmann::json stages;
       Timing t = orbit(camera, cl.frames, cl.orbitStep, [&](const Camera& c, RenderStats& s, std::size_t& bytes) {
         FrameResult f = pipeline->render(c, options);
         s = f.stats.render;
         bytes = f.stats.bytesSent;
+        stages = nlohmann::json::parse(f.stats.toJson())["bytes_by_stage"];  // alike from frame to frame
       });
       nlohmann::json j = describe(t, v, options, threads);
       const PipelineShape& shape = pipeline->shape();
@@ -226,6 +228,7 @@ int runBench(const CommandLine& cl) {
       j["shape"] = {{"casters", shape.casters}, {"compositors", shape.compositors}, {"slabs", shape.slabs},
                     {"balance", shape.balance == Balance::Rows ? "rows" : "squares"}};
       j["bytes_per_frame"] = t.bytes / t.ms.size();
+      j["bytes_by_stage_last_frame"] = stages;
       addRanks(j);
       std::cout << j.dump() << std::endl;
     }

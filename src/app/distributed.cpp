@@ -73,6 +73,8 @@ int runDistributed(const CommandLine& given) {
   mpi::World& world = mpi::World::get();
   const double atStart = peakMemoryMiB();
   CommandLine cl = given;
+  // --threads N: N casters on each worker rank (one each by default)
+  if (cl.shape.casters == 0 && cl.render.threads > 0) cl.shape.casters = (world.size() - 1) * cl.render.threads;
   const bool byParts = cl.command != "info" && (cl.shape.slabs > 1 || cl.memoryPerRankMiB > 0);
   Volume part;
   std::string problem;

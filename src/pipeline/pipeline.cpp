@@ -103,6 +103,22 @@ Pipeline::Pipeline(const Volume& volume, const PipelineShape& shape)
 Pipeline::~Pipeline() = default;
 const PipelineShape& Pipeline::shape() const { return impl_->shape; }
 
+std::vector<std::size_t> Pipeline::bytesByNode() const {
+  std::vector<std::size_t> sent(std::size_t(impl_->map.count()));
+  for (int n = 0; n < impl_->map.count(); ++n) sent[std::size_t(n)] = impl_->transport->bytesSentBy(n);
+  return sent;
+}
+
+PipelineStats::StageBytes Pipeline::bytesByStage(const std::vector<std::size_t>& before) const {
+  const NodeMap& m = impl_->map;
+  auto since = [&](int node) { return impl_->transport->bytesSentBy(node) - before[std::size_t(node)]; };
+  PipelineStats::StageBytes b;
+  b.frontEnd = since(NodeMap::kFrontEnd), b.master = since(NodeMap::kMaster), b.resampler = since(NodeMap::kResampler);
+  for (int c = 0; c < m.compositors; ++c) b.compositors += since(m.compositor(c));
+  for (int c = 0; c < m.casters; ++c) b.casters += since(m.caster(c));
+  return b;
+}
+
 void Pipeline::update(const Volume& volume) {
   const std::vector<Slab> slabs = Slab::split(volume.dims, impl_->shape.slabs);
   if (int(slabs.size()) != impl_->shape.slabs)
@@ -146,6 +162,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   const int spacing = request.spacing;
   auto t0 = std::chrono::steady_clock::now();
   std::size_t bytes0 = impl_->transport->bytesSent();
+  std::vector<std::size_t> sentBefore = bytesByNode();
   FrameSpec spec;
   spec.frame = impl_->nextFrame++;
   spec.camera = camera;
@@ -207,6 +224,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   result.stats.frameSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.render.seconds = result.stats.frameSeconds;
   result.stats.bytesSent = impl_->transport->bytesSent() - bytes0;
+  result.stats.bytesByStage = bytesByStage(sentBefore);
   if (spec.adaptive) {
     SampleGrid g = SampleGrid::of(spec);
     const auto everySample = std::int64_t(g.columns()) * g.rows() * impl_->shape.slabs;
@@ -227,6 +245,9 @@ std::string PipelineStats::toJson() const {
   j["frame_seconds"] = frameSeconds;
   j["bytes_sent"] = bytesSent;
   j["rays_saved"] = raysSaved;
+  j["bytes_by_stage"] = {{"front_end", bytesByStage.frontEnd}, {"master", bytesByStage.master},
+                         {"casters", bytesByStage.casters}, {"compositors", bytesByStage.compositors},
+                         {"resampler", bytesByStage.resampler}};
   return j.dump();
 }
 

@@ -8,6 +8,7 @@ InProcessTransport::InProcessTransport(int nodes) {
 
 void InProcessTransport::send(int from, int to, Bytes message) {
   bytes_ += message.size();
+  boxes_.at(std::size_t(from))->sentBy += message.size();
   Mailbox& box = *boxes_.at(std::size_t(to));
   {
     std::lock_guard<std::mutex> lock(box.mutex);

@@ -18,12 +18,14 @@ class InProcessTransport : public Transport {
   void send(int from, int to, Bytes message) override;
   Envelope receive(int node) override;
   std::size_t bytesSent() const override { return bytes_.load(); }
+  std::size_t bytesSentBy(int node) const override { return boxes_.at(std::size_t(node))->sentBy.load(); }
 
  private:
   struct Mailbox {
     std::mutex mutex;
     std::condition_variable ready;
     std::deque<Envelope> queue;
+    std::atomic<std::size_t> sentBy{0};  // by this box's node
   };
   std::vector<std::unique_ptr<Mailbox>> boxes_;
   std::atomic<std::size_t> bytes_{0};

@@ -22,8 +22,10 @@ class Transport {
   virtual void send(int from, int to, Bytes message) = 0;
   // Blocks until a message for `node` arrives.
   virtual Envelope receive(int node) = 0;
-  // Bytes sent so far, all nodes together (for the benchmarks).
+  // Bytes sent so far, all nodes together, and by one node (for the
+  // benchmarks; over MPI, by the nodes of this rank only).
   virtual std::size_t bytesSent() const = 0;
+  virtual std::size_t bytesSentBy(int node) const = 0;
 };
 
 }  // namespace vol2

@@ -27,7 +27,7 @@ void wait(MPI_Request& request) {
 }  // namespace
 
 MpiTransport::MpiTransport(std::vector<int> rankOfNode)
-    : rankOf_(std::move(rankOfNode)), local_(int(rankOf_.size())) {
+    : rankOf_(std::move(rankOfNode)), local_(int(rankOf_.size())), sentBy_(rankOf_.size()) {
   MPI_Comm_dup(MPI_COMM_WORLD, &comm_);
   MPI_Comm_rank(comm_, &rank_);
   receiver_ = std::thread([this] { receiveLoop(); });
@@ -46,6 +46,7 @@ MpiTransport::~MpiTransport() {
 void MpiTransport::send(int from, int to, Bytes message) {
   const int rank = rankOf_.at(std::size_t(to));
   sent_ += message.size();
+  sentBy_.at(std::size_t(from)) += message.size();
   if (rank == rank_) return local_.send(from, to, std::move(message));
   // the sending node travels in front of the message
   const auto sender = std::int32_t(from);

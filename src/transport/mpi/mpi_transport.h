@@ -25,6 +25,7 @@ class MpiTransport : public Transport {
   void send(int from, int to, Bytes message) override;
   Envelope receive(int node) override { return local_.receive(node); }  // nodes of this rank only
   std::size_t bytesSent() const override { return sent_.load(); }  // by this rank's nodes
+  std::size_t bytesSentBy(int node) const override { return sentBy_.at(std::size_t(node)).load(); }
 
  private:
   void receiveLoop();
@@ -34,6 +35,7 @@ class MpiTransport : public Transport {
   MPI_Comm comm_ = MPI_COMM_NULL;
   InProcessTransport local_;
   std::atomic<std::size_t> sent_{0};
+  std::vector<std::atomic<std::size_t>> sentBy_;  // by each node of this rank
   std::thread receiver_;
 };
 
