@@ -22,6 +22,13 @@ foreach(src ${VOL2_TEST_SOURCES})
   add_dependencies(${name} vol2-cli)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# run by mpi_test under mpirun (a program of its own: every rank runs it)
+add_executable(mpi_update_program mpi_update_program.cpp)
+target_include_directories(mpi_update_program PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mpi_update_program PRIVATE vol2)
+add_dependencies(mpi_test mpi_update_program)
+target_compile_definitions(mpi_test PRIVATE VOL2_MPI_UPDATE_PROGRAM="$<TARGET_FILE:mpi_update_program>")
+
 # the protocol test talks to the server in-process, with a Beast client
 target_link_libraries(serve_protocol_test PRIVATE Boost::headers)
 target_compile_definitions(serve_protocol_test PRIVATE VOL2_SOURCE_WEB_DIR="${CMAKE_SOURCE_DIR}/web")

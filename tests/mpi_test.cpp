@@ -111,6 +111,17 @@ TEST_F(MpiRender, UnreadableFileIsOneLineAndStatusTwo) {
   EXPECT_FALSE(std::filesystem::exists(at("x.png")));
 }
 
+// A new volume sent while a frame is in flight, across ranks (the program
+// checks the image itself and says how it went).
+TEST_F(MpiRender, ADataUpdatePreemptsTheFrameAndShowsOnlyTheNewData) {
+  for (int ranks : {2, 4}) {
+    CommandResult r = runShell(kAllowRoot + std::string("'") + VOL2_MPIEXEC + "' -q --oversubscribe -np " +
+                               std::to_string(ranks) + " '" + VOL2_MPI_UPDATE_PROGRAM + "'");
+    EXPECT_EQ(r.status, 0) << ranks << " ranks: " << r.out << r.err;
+    EXPECT_NE(r.out.find("in flight 1"), std::string::npos) << r.out;
+  }
+}
+
 // The ranks of a run: the launcher's children that run vol2.
 std::vector<pid_t> ranksOf(pid_t launcher) {
   std::vector<pid_t> out;
