@@ -10,6 +10,7 @@
 #include "test_support.h"
 
 using vol2::test::dataPath;
+using vol2::test::expectOneLineError;
 using vol2::test::readFile;
 using vol2::test::runCli;
 using vol2::test::tempDir;
@@ -26,12 +27,6 @@ std::pair<int, int> pngSize(const std::string& bytes) {
   return {be32(16), be32(20)};
 }
 
-void expectOneLineError(const vol2::test::CommandResult& r, const std::string& names) {
-  EXPECT_EQ(r.status, 2) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
-  EXPECT_NE(r.err.find(names), std::string::npos) << "the message should name " << names << ": " << r.err;
-}
 
 }  // namespace
 

@@ -105,9 +105,7 @@ TEST_F(MpiRender, MoreSlabsThanRanksIsRefused) {
 TEST_F(MpiRender, UnreadableFileIsOneLineAndStatusTwo) {
   const std::string missing = at("missing.nrrd");
   CommandResult r = runShell(mpirun(3) + "render '" + missing + "' -o '" + at("x.png") + "'");
-  EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  expectOneLineError(r, missing);
   EXPECT_FALSE(std::filesystem::exists(at("x.png")));
 }
 

@@ -411,14 +411,7 @@ TEST_F(ServeProtocol, SnapshotAndViewAreServedOverHttp) {
 
 // ---- the command ----------------------------------------------------------------
 
-namespace {
-void expectOneLineError(const vol2::test::CommandResult& r, const std::string& names) {
-  EXPECT_EQ(r.status, 2) << r.err;
-  ASSERT_FALSE(r.err.empty());
-  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
-  EXPECT_NE(r.err.find(names), std::string::npos) << "the message should name " << names << ": " << r.err;
-}
-}  // namespace
+using vol2::test::expectOneLineError;
 
 TEST(ServeCommand, APortInUseIsOneLineAndStatus2) {
   net::io_context ioc;

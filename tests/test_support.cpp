@@ -47,6 +47,13 @@ std::string tempDir(const std::string& name) {
 
 CommandResult runCli(const std::string& args) { return runShell(std::string("'") + VOL2_CLI + "' " + args); }
 
+void expectOneLineError(const CommandResult& r, const std::string& names) {
+  EXPECT_EQ(r.status, 2) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
+  EXPECT_NE(r.err.find(names), std::string::npos) << "the message should name " << names << ": " << r.err;
+}
+
 Png readPng(const std::string& path) {
   Png out;
   png_image image{};

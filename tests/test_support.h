@@ -18,6 +18,9 @@ struct CommandResult {
 };
 // Run `vol2 <args>` (a shell-quoted argument string) and capture what it says.
 CommandResult runCli(const std::string& args);
+// A command's failure as users must see it: status 2 and one line on
+// stderr that names `names`.
+void expectOneLineError(const CommandResult& r, const std::string& names);
 // Run a shell command line and capture what it says.
 CommandResult runShell(const std::string& command);
 

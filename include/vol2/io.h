@@ -39,5 +39,8 @@ Volume readVolumeSlices(const std::string& path, int zFirst, int zLast, const Re
 const char* supportedFormats();
 
 void writePng(const Image& image, const std::string& path);
+// The same PNG in memory (throws std::invalid_argument for an empty or
+// inconsistent image).
+std::string encodePng(const Image& image);
 
 }  // namespace vol2

@@ -20,13 +20,6 @@
 
 namespace vol2::app {
 
-int runCommand(const CommandLine& cl) {
-  if (cl.command == "info") return runInfo(cl);
-  if (cl.command == "render") return runRender(cl);
-  if (cl.command == "serve") return runServe(cl);
-  return runBench(cl);
-}
-
 namespace {
 
 // What a rank holds per voxel of its part: the voxels as read, and the

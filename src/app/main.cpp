@@ -6,6 +6,17 @@
 #include "transport/mpi/world.h"
 #include "vol2/error.h"
 
+namespace vol2::app {
+
+int runCommand(const CommandLine& cl) {
+  if (cl.command == "info") return runInfo(cl);
+  if (cl.command == "render") return runRender(cl);
+  if (cl.command == "serve") return runServe(cl);
+  return runBench(cl);
+}
+
+}  // namespace vol2::app
+
 int main(int argc, char** argv) {
   using namespace vol2::app;
   if (argc > 1 && (!std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "--help"))) {

@@ -8,6 +8,7 @@
 #include "server/image_encoding.h"
 #include "server/protocol.h"
 #include "vol2/error.h"
+#include "vol2/io.h"
 #include "vol2/pipeline.h"
 
 namespace vol2::server {
