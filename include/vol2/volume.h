@@ -46,6 +46,8 @@ struct Volume {
   };
   std::optional<Whole> whole;
   glm::ivec3 wholeDims() const { return whole ? whole->dims : dims; }
+  // Its voxels are here (not a header read alone).
+  bool hasVoxels() const { return data.size() == voxelCount() * voxelTypeSize(type); }
 
   static Volume allocate(glm::ivec3 dims, VoxelType type);
 

@@ -128,7 +128,7 @@ class Caster {
   msg::CastCost castRound(int refiner, int unit, int round, const Positions& positions) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
-    const int s = grid_.spacing, row = std::max(1, kSquarePixels / s) + 1;
+    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
     RenderStats stats;
     msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
     out.segments.reserve(positions.size());

@@ -97,7 +97,8 @@ class Compositor {
   // square to the bands it covers.
   void refine(int caster, const msg::SquareRound& m) {
     if (m.frame != spec_.frame || m.slab < 0 || m.slab >= map_.slabs) return;
-    auto [it, fresh] = refining_.try_emplace(m.unit, squareSampling(spec_).start(), map_.slabs);
+    auto it = refining_.find(m.unit);
+    if (it == refining_.end()) it = refining_.try_emplace(m.unit, squareSampling(spec_).start(), map_.slabs).first;
     Refining& r = it->second;
     const std::size_t n = r.refinement.wanted().size();
     if (m.round != r.round || m.segments.size() != n) throw std::runtime_error("refinement round out of step");

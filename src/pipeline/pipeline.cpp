@@ -123,7 +123,7 @@ void Pipeline::update(const Volume& volume) {
   const std::vector<Slab> slabs = Slab::split(volume.dims, impl_->shape.slabs);
   if (int(slabs.size()) != impl_->shape.slabs)
     throw InputError(volume.source, "too thin for the pipeline's " + std::to_string(impl_->shape.slabs) + " slabs");
-  if (volume.data.size() != volume.voxelCount() * voxelTypeSize(volume.type))
+  if (!volume.hasVoxels())
     throw InputError(volume.source, "an update needs the voxels");
   const NodeMap& map = impl_->map;
   std::vector<Bytes> perSlab;

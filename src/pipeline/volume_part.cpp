@@ -10,7 +10,7 @@ Slab slabInPart(const Volume& v, const Slab& slab) {
   if (!v.whole) return slab;
   const int first = v.whole->zBegin, last = first + v.dims.z - 1;
   auto [needFirst, needLast] = slab.storedPlanes(v.whole->dims);
-  if (v.data.empty() || needFirst < first || needLast > last)
+  if (!v.hasVoxels() || needFirst < first || needLast > last)
     throw InputError(v.source, "this rank holds z-slices " + std::to_string(first) + ".." + std::to_string(last) +
                                    ", its slab needs " + std::to_string(needFirst) + ".." + std::to_string(needLast));
   Slab local = slab;

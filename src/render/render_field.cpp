@@ -49,7 +49,7 @@ static const Volume& checkedForRendering(const Volume& v, const Slab& s) {
   std::string name = v.source.empty() ? "volume" : v.source;
   if (v.dims.x < 2 || v.dims.y < 2 || v.dims.z < 2)
     throw InputError(name, "needs at least 2 voxels along each axis to be rendered");
-  if (v.data.size() != v.voxelCount() * voxelTypeSize(v.type))
+  if (!v.hasVoxels())
     throw InputError(name, "its voxels are not held here (only its header was read)");
   int n = v.dims[s.axis];
   if (s.axis < 0 || s.axis > 2 || s.begin < 0 || s.begin >= n - 1 || (!s.isLast(v.dims) && s.end <= s.begin))

@@ -25,7 +25,7 @@ json valueHistogram(const Volume& v, int bins) {
   auto [lo, hi] = v.range();
   std::vector<double> counts(bins, 0);
   // under mpirun with slabs rank 0 holds the header only: no histogram
-  if (v.data.size() != v.voxelCount() * voxelTypeSize(v.type)) return counts;
+  if (!v.hasVoxels()) return counts;
   std::size_t n = v.voxelCount(), stride = std::max<std::size_t>(1, n / 4'000'000);
   double scale = hi > lo ? bins / (hi - lo) : 0;
   for (std::size_t i = 0; i < n; i += stride)
