@@ -108,7 +108,10 @@ TEST(Pipeline, BytesByStageAddUpAndFollowTheMessages) {
   EXPECT_GE(b.compositors, pixels * 20);
   EXPECT_LT(b.compositors, pixels * 20 + 4096);
   EXPECT_GE(b.resampler, pixels * 20);
-  EXPECT_LT(b.master + b.frontEnd, pixels) << "control messages are small";
+  // control: a frame description per node (a few hundred bytes, most of it
+  // the empty fields of geometry) and a few bytes per work unit
+  const std::size_t nodes = 3 * 2 + 4 + 2;
+  EXPECT_LT(b.master + b.frontEnd, pixels + 200 * nodes) << "control messages are small";
 }
 
 // A volume whose material sits in one corner: the squares there cost most.

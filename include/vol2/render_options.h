@@ -5,6 +5,7 @@
 
 #include <glm/glm.hpp>
 
+#include "vol2/geometry.h"
 #include "vol2/transfer_function.h"
 
 namespace vol2 {
@@ -34,6 +35,7 @@ struct RenderOptions {
   std::vector<Light> lights{Light{}};
   Material material;
   glm::vec3 background{0, 0, 0};
+  Geometry geometry;  // triangles, lines and a cut plane mixed into the image
 
   // Sampling along a ray, in units of the smallest voxel spacing.
   double stepVoxels = 0.5;
