@@ -5,6 +5,7 @@
 #include <string>
 
 #include "vol2/error.h"
+#include "vol2/geometry.h"
 #include "vol2/image.h"
 #include "vol2/volume.h"
 
@@ -37,6 +38,18 @@ Volume readVolumeSlices(const std::string& path, int zFirst, int zLast, const Re
 
 // The file formats readVolume understands, for help text.
 const char* supportedFormats();
+
+// Reference geometry (see geometry.h). Meshes: OBJ, PLY or STL (by
+// extension, read with Assimp), all of a file's meshes in one; triangles with
+// a non-finite vertex are refused (InputError), degenerate ones (zero area)
+// dropped, their count left in `dropped`. From memory, `name`'s extension
+// picks the format (the viewer's uploads).
+TriangleMesh readMesh(const std::string& path, std::size_t* dropped = nullptr);
+TriangleMesh readMeshFromMemory(const std::string& bytes, const std::string& name,
+                                std::size_t* dropped = nullptr);
+// Lines: a text file of polylines, one point "x y z" per line, a blank line
+// (or a line starting with #) between polylines.
+LineSet readLines(const std::string& path);
 
 void writePng(const Image& image, const std::string& path);
 // The same PNG in memory (throws std::invalid_argument for an empty or
