@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "server/http_server.h"
+#include "server/mesh_upload.h"
 #include "server/outbox.h"
 #include "server/protocol.h"
 #include "test_support.h"
@@ -117,9 +118,11 @@ class ServeProtocol : public ::testing::Test {
     vol2::server::ServeOptions o;
     o.port = 0;
     o.webRoot = VOL2_SOURCE_WEB_DIR;
+    o.limits = limits();
     server = std::make_unique<vol2::server::ViewerServer>(std::move(v), s, o);
   }
   void TearDown() override { server.reset(); }
+  virtual vol2::server::ServerLimits limits() { return {}; }
 
   json settings(Client& c) {
     c.send(R"({"type":"hello"})");
@@ -235,14 +238,15 @@ TEST_F(ServeProtocol, ValidSettingsAreAppliedAndSharedWithEveryClient) {
   EXPECT_NE(camera0["position"], camera1["position"]);
 }
 
-// The next frame header showing settings `version` or later.
-json frameOfVersion(Client& c, std::uint64_t version) {
+// The next message of `type` ("frame" or "state") showing settings `version` or later.
+json ofVersion(Client& c, const std::string& type, std::uint64_t version) {
   for (int i = 0; i < 400; ++i) {
-    json h = c.readText("frame");
-    if (h.is_null() || h["version"].get<std::uint64_t>() >= version) return h;
+    json m = c.readText(type);
+    if (m.is_null() || m["version"].get<std::uint64_t>() >= version) return m;
   }
   return {};
 }
+json frameOfVersion(Client& c, std::uint64_t version) { return ofVersion(c, "frame", version); }
 
 TEST_F(ServeProtocol, ThePipelineIsReshapedAndResizedFromThePage) {
   Client c(server->port());
@@ -407,6 +411,234 @@ TEST_F(ServeProtocol, SnapshotAndViewAreServedOverHttp) {
   EXPECT_EQ(get("/index.html").result_int(), 200);
   EXPECT_EQ(get("/../CMakeLists.txt").result_int(), 400);
   EXPECT_EQ(get("/no-such-file.js").result_int(), 404);
+}
+
+// ---- geometry: meshes, the box, the cut plane -------------------------------------
+
+namespace {
+
+std::string base64(const std::string& bytes) {
+  static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    unsigned n = std::min<std::size_t>(3, bytes.size() - i), bits = 0;
+    for (unsigned k = 0; k < 3; ++k) bits = bits << 8 | (k < n ? (unsigned char)bytes[i + k] : 0u);
+    for (unsigned k = 0; k < 4; ++k) out += k <= n ? digits[bits >> (18 - 6 * k) & 63] : '=';
+  }
+  return out;
+}
+
+// One triangle across the middle of the phantom (64 voxels of 1 mm, centred).
+const std::string kTriangleObj = "v -20 -20 0\nv 20 -20 0\nv 0 20 0\nf 1 2 3\n";
+
+json loadMesh(const std::string& name, const std::string& bytes, json extra = json::object()) {
+  extra["type"] = "load-mesh";
+  extra["name"] = name;
+  extra["data"] = base64(bytes);
+  return extra;
+}
+
+}  // namespace
+
+TEST(Protocol, Base64DecodesWhatItShouldAndRefusesTheRest) {
+  using vol2::server::decodeBase64;
+  EXPECT_EQ(decodeBase64("TWFu", "data", 100), "Man");
+  EXPECT_EQ(decodeBase64("TWE=", "data", 100), "Ma");
+  EXPECT_EQ(decodeBase64("TQ==", "data", 100), "M");
+  EXPECT_EQ(decodeBase64("", "data", 100), "");
+  std::string all;
+  for (int c = 0; c < 256; ++c) all += char(c);
+  EXPECT_EQ(decodeBase64(base64(all), "data", 1000), all);
+  for (const char* bad : {"TWF", "TW=u", "T===", "====", "TW\nu", "TWF!", "TQ=A"})
+    EXPECT_THROW(decodeBase64(bad, "data", 100), vol2::server::ProtocolError) << bad;
+  try {
+    decodeBase64(base64(std::string(2000, 'x')), "data", 1000);
+    ADD_FAILURE() << "a file over the limit was decoded";
+  } catch (const vol2::server::ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than this server takes"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Protocol, TheBoxIsShownOnceAndTheCutPlaneTakesOnlyTheFieldsGiven) {
+  vol2::Volume v = vol2::sheppLoganPhantom(16);
+  vol2::server::ViewerSettings s;
+  s.outline = vol2::volumeOutline(v);
+  vol2::LineSet other;
+  other.name = "beams.txt";
+  s.options.geometry.lines = {other};
+  auto set = [&](const char* text) { return vol2::server::applySet(json::parse(text), s, {}, 0, 100); };
+  EXPECT_EQ(set(R"({"type":"set","box":true})"), unsigned(vol2::server::RenderChange));
+  set(R"({"type":"set","box":true})");
+  ASSERT_EQ(s.options.geometry.lines.size(), 2u) << "the outline once, beside the other lines";
+  EXPECT_EQ(s.options.geometry.lines[1].segments.size(), 12u);
+  EXPECT_TRUE(vol2::server::settingsJson(s)["box"]);
+  set(R"({"type":"set","box":false})");
+  ASSERT_EQ(s.options.geometry.lines.size(), 1u);
+  EXPECT_EQ(s.options.geometry.lines[0].name, "beams.txt") << "other lines stay";
+  EXPECT_FALSE(vol2::server::settingsJson(s)["box"]);
+
+  set(R"({"type":"set","cut":{"enabled":true,"point":[0.1,0.2,0.3],"normal":[0,0,-2],"mode":"clip","colormap":"hot"}})");
+  const vol2::CutPlane& cut = s.options.geometry.cut;
+  EXPECT_TRUE(cut.enabled);
+  EXPECT_TRUE(cut.clip);
+  EXPECT_EQ(cut.normal, glm::dvec3(0, 0, -1)) << "kept unit length";
+  EXPECT_EQ(cut.point, glm::dvec3(0.1, 0.2, 0.3));
+  EXPECT_EQ(s.cutColormap, "hot");
+  EXPECT_FALSE(cut.colormap.colors.empty());
+  set(R"({"type":"set","cut":{"point":[0,0,0.5],"mode":"slice","opacity":0.25}})");
+  EXPECT_TRUE(cut.enabled) << "a field not given is left as it was";
+  EXPECT_FALSE(cut.clip);
+  EXPECT_EQ(cut.normal, glm::dvec3(0, 0, -1));
+  EXPECT_FLOAT_EQ(cut.opacity, 0.25f);
+  json shown = vol2::server::settingsJson(s)["cut"];
+  EXPECT_EQ(shown["mode"], "slice");
+  EXPECT_EQ(shown["point"], json({0.0, 0.0, 0.5}));
+  EXPECT_EQ(shown["colormap"], "hot");
+}
+
+TEST_F(ServeProtocol, BadGeometryMessagesGetAClearErrorAndChangeNothing) {
+  Client c(server->port());
+  json before = settings(c);
+  const std::string bad[] = {
+      // uploads
+      json{{"type", "load-mesh"}, {"name", "a.obj"}, {"data", "@@@@"}}.dump(),
+      json{{"type", "load-mesh"}, {"name", "a.obj"}, {"data", "dg"}}.dump(),
+      json{{"type", "load-mesh"}, {"name", "a.obj"}, {"data", 42}}.dump(),
+      json{{"type", "load-mesh"}, {"data", base64(kTriangleObj)}}.dump(),
+      loadMesh("", kTriangleObj).dump(),
+      loadMesh(std::string(300, 'a') + ".obj", kTriangleObj).dump(),
+      loadMesh("a.exe", kTriangleObj).dump(),
+      loadMesh("a.obj", kTriangleObj, {{"color", "purple"}}).dump(),
+      loadMesh("a.obj", kTriangleObj, {{"opacity", 2}}).dump(),
+      loadMesh("a.obj", kTriangleObj, {{"scale", 2}}).dump(),
+      loadMesh("a.obj", "").dump(),
+      loadMesh("a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2").dump(),  // truncated in its face
+      loadMesh("a.obj", "v 0 0 0\nv 1 0 0\nv 0 1").dump(),            // truncated before it
+      loadMesh("a.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").dump(),
+      loadMesh("a.stl", "solid nothing\nfacet normal 0 0 1\n").dump(),
+      // headers that promise a billion vertices
+      loadMesh("a.ply", "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\nend_header\n0\n").dump(),
+      loadMesh("a.ply",
+               "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\nproperty float y\n"
+               "property float z\nend_header\n0000")
+          .dump(),
+      // the box
+      R"({"type":"set","box":"yes"})",
+      // the cut plane
+      R"({"type":"set","cut":5})",
+      R"({"type":"set","cut":{"normal":[0,0,0]}})",
+      R"({"type":"set","cut":{"normal":[NaN,0,1]}})",
+      R"({"type":"set","cut":{"normal":[1e999,0,1]}})",
+      R"({"type":"set","cut":{"normal":[1,0]}})",
+      R"({"type":"set","cut":{"point":[1e300,0,0]}})",
+      R"({"type":"set","cut":{"point":[1000,0,0]}})",
+      R"({"type":"set","cut":{"mode":"chop"}})",
+      R"({"type":"set","cut":{"opacity":-1}})",
+      R"({"type":"set","cut":{"colormap":"rainbow"}})",
+      R"({"type":"set","cut":{"enabled":true,"thickness":3}})",
+      // meshes that are not there
+      R"({"type":"set","mesh_style":{"index":0,"color":"#ff0000"}})",
+      R"({"type":"set","remove_mesh":0})",
+      R"({"type":"set","remove_mesh":-1})",
+      R"({"type":"set","mesh_style":"red"})",
+  };
+  for (const std::string& text : bad) {
+    json e = c.errorFor(text);
+    ASSERT_FALSE(e.is_null()) << text.substr(0, 200);
+    EXPECT_FALSE(e["message"].get<std::string>().empty()) << text.substr(0, 200);
+  }
+  EXPECT_EQ(settings(c), before) << "a refused message must change nothing";
+  // and the server still renders
+  EXPECT_FALSE(c.readText("frame").is_null());
+}
+
+TEST_F(ServeProtocol, AMeshIsLoadedStyledAndRemovedForEveryClient) {
+  Client a(server->port()), b(server->port());
+  settings(a);
+  settings(b);
+  a.send(loadMesh("triangle.obj", kTriangleObj, {{"color", "#00ff00"}, {"opacity", 0.5}}).dump());
+  json ack = a.readText("ack");
+  EXPECT_EQ(ack["mesh"]["name"], "triangle.obj");
+  EXPECT_EQ(ack["mesh"]["triangles"], 1);
+  json meshes = b.readText("state")["settings"]["meshes"];
+  ASSERT_EQ(meshes.size(), 1u);
+  EXPECT_EQ(meshes[0]["color"], json({0.0, 1.0, 0.0}));
+  EXPECT_FLOAT_EQ(meshes[0]["opacity"].get<float>(), 0.5f);
+
+  a.send(R"({"type":"set","mesh_style":{"index":0,"color":[1,0,0],"opacity":1}})");
+  a.readText("ack");
+  meshes = settings(b)["meshes"];
+  EXPECT_EQ(meshes[0]["color"], json({1.0, 0.0, 0.0}));
+  EXPECT_EQ(meshes[0]["opacity"], 1.0);
+  EXPECT_NE(b.errorFor(R"({"type":"set","mesh_style":{"index":1,"opacity":1}})")["message"].get<std::string>().find("index"),
+            std::string::npos);
+
+  a.send(R"({"type":"set","remove_mesh":0})");
+  std::uint64_t version = a.readText("state")["version"];
+  EXPECT_TRUE(settings(b)["meshes"].empty());
+  EXPECT_FALSE(frameOfVersion(a, version).is_null()) << "frames go on after the mesh is gone";
+}
+
+TEST_F(ServeProtocol, TheBoxAndTheCutPlaneAreSharedAndShowInTheFrameHeadersVersion) {
+  Client a(server->port()), b(server->port());
+  settings(a);
+  settings(b);
+  a.send(R"({"type":"set","box":true,"cut":{"enabled":true,"normal":[1,0,0],"point":[0.2,0,0]}})");
+  std::uint64_t version = a.readText("state")["version"];
+  json seen = settings(b);
+  EXPECT_TRUE(seen["box"]);
+  EXPECT_TRUE(seen["cut"]["enabled"]);
+  EXPECT_EQ(seen["cut"]["normal"], json({1.0, 0.0, 0.0}));
+  EXPECT_EQ(seen["cut"]["colormap"], "grey") << "a colour map from the start";
+  json h = frameOfVersion(a, version);
+  ASSERT_FALSE(h.is_null());
+  ASSERT_TRUE(h.contains("camera")) << "the page maps plane drags through the frame's camera";
+  EXPECT_NO_THROW(vol2::Camera::fromJson(h["camera"].dump(), "frame camera"));
+}
+
+// A server that takes small uploads and few meshes, to show its limits
+// without sending megabytes.
+class ServeSmallUploads : public ServeProtocol {
+ protected:
+  vol2::server::ServerLimits limits() override {
+    vol2::server::ServerLimits l;
+    l.maxMeshBytes = 4096;
+    l.maxMeshes = 2;
+    l.maxTriangles = 3;
+    return l;
+  }
+};
+
+TEST_F(ServeSmallUploads, TooBigOrTooManyMeshesAreRefusedToThatClientAlone) {
+  Client a(server->port()), good(server->port());
+  settings(a);
+  settings(good);
+  std::string big = kTriangleObj + std::string(5000, '#');
+  EXPECT_NE(a.errorFor(loadMesh("big.obj", big).dump())["message"].get<std::string>().find("more than"), std::string::npos);
+  std::string fourTriangles = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
+  EXPECT_NE(a.errorFor(loadMesh("four.obj", fourTriangles).dump())["message"].get<std::string>().find("triangles"),
+            std::string::npos);
+  std::uint64_t version = 0;
+  for (int i = 0; i < 2; ++i) {
+    a.send(loadMesh("t" + std::to_string(i) + ".obj", kTriangleObj).dump());
+    version = a.readText("state")["version"];
+    a.readText("ack");
+  }
+  std::string third = a.errorFor(loadMesh("t2.obj", kTriangleObj).dump())["message"];
+  EXPECT_NE(third.find("remove one"), std::string::npos) << third;
+  EXPECT_EQ(ofVersion(good, "state", version)["settings"]["meshes"].size(), 2u);
+
+  // a message over the largest the server reads ends that connection only
+  try {
+    a.send(std::string(limits().maxMessageBytes() + 10, ' '));
+  } catch (const std::exception&) {
+    // the server may end the connection before the whole message is written
+  }
+  bool closed = false;
+  for (int i = 0; i < 400 && !closed; ++i) closed = !a.read(3000ms);
+  EXPECT_TRUE(closed);
+  EXPECT_EQ(settings(good)["meshes"].size(), 2u) << "the states of the loads were read: this one is the reply";
+  EXPECT_FALSE(good.readText("frame").is_null());
 }
 
 // ---- the command ----------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "server/protocol.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -101,6 +102,64 @@ TransferFunction transferFunction(const json& j, double lo, double hi) {
   }
 }
 
+// The box on or off: the outline among the lines, once, or not at all.
+void showBox(bool on, ViewerSettings& s) {
+  auto& lines = s.options.geometry.lines;
+  std::erase_if(lines, [&](const LineSet& l) { return l.name == s.outline.name; });
+  if (on) lines.push_back(s.outline);
+}
+
+bool boxShown(const ViewerSettings& s) {
+  const auto& lines = s.options.geometry.lines;
+  return std::any_of(lines.begin(), lines.end(), [&](const LineSet& l) { return l.name == s.outline.name; });
+}
+
+// The fields of a "cut" setting, each optional, changing only those given.
+void cutPlane(const json& j, ViewerSettings& s, double lo, double hi) {
+  if (!j.is_object())
+    refuse("cut", "must be an object with any of enabled, point, normal, mode, textured, opacity, colormap");
+  CutPlane& cut = s.options.geometry.cut;
+  glm::dvec3 center(0);
+  double radius = 1e6;
+  if (!s.outline.points.empty()) outlineBounds(s.outline, center, radius);
+  for (const auto& [key, v] : j.items()) {
+    std::string field = "cut." + key;
+    if (key == "enabled") cut.enabled = flag(v, field);
+    else if (key == "point") {
+      glm::dvec3 p = vec3(v, field, 1e9);
+      // the plane may leave the volume, but not go absurdly far
+      if (glm::length(p - center) > 4 * radius + 1)
+        refuse(field, "must lie within two of the volume's box diagonals from its centre");
+      cut.point = p;
+    } else if (key == "normal") {
+      glm::dvec3 n = vec3(v, field, 1e6);
+      if (glm::length(n) < 1e-9) refuse(field, "must not be zero");
+      cut.normal = glm::normalize(n);
+    } else if (key == "mode") {
+      std::string mode = text(v, field);
+      if (mode != "clip" && mode != "slice") refuse(field, "must be clip or slice");
+      cut.clip = mode == "clip";
+    } else if (key == "textured") cut.textured = flag(v, field);
+    else if (key == "opacity") cut.opacity = float(number(v, field, 0, 1));
+    else if (key == "colormap") {
+      std::string name = text(v, field);
+      auto names = TransferFunction::presetNames();
+      if (std::find(names.begin(), names.end(), name) == names.end()) refuse(field, "unknown preset '" + name + "'");
+      cut.colormap = TransferFunction::preset(name, lo, hi);
+      s.cutColormap = name;
+    } else {
+      refuse(field, "is not part of the cut plane (enabled, point, normal, mode, textured, opacity, colormap)");
+    }
+  }
+}
+
+// The index of a loaded mesh.
+std::size_t meshIndex(const json& j, const std::string& field, const ViewerSettings& s) {
+  int n = int(s.options.geometry.meshes.size());
+  if (n == 0) refuse(field, "names a mesh, but none is loaded");
+  return std::size_t(integer(j, field, 0, n - 1));
+}
+
 // One "set" field; returns the Change bits it causes.
 unsigned setField(const std::string& key, const json& v, ViewerSettings& s, const ServerLimits& limits,
                   double lo, double hi) {
@@ -166,6 +225,20 @@ unsigned setField(const std::string& key, const json& v, ViewerSettings& s, cons
     s.shape.balance = b == "rows" ? Balance::Rows : Balance::Squares;
     return ShapeChange;
   }
+  if (key == "box") return showBox(flag(v, key), s), RenderChange;
+  if (key == "cut") return cutPlane(v, s, lo, hi), RenderChange;
+  if (key == "mesh_style") {
+    if (!v.is_object() || !v.contains("index")) refuse(key, "must be {index, color, opacity}");
+    for (const auto& [k, _] : v.items())
+      if (k != "index" && k != "color" && k != "opacity") refuse(key + "." + k, "is not a mesh style (index, color, opacity)");
+    styleMesh(v, s.options.geometry.meshes[meshIndex(v["index"], key + ".index", s)], key + ".");
+    return RenderChange;
+  }
+  if (key == "remove_mesh") {
+    auto& meshes = s.options.geometry.meshes;
+    meshes.erase(meshes.begin() + std::ptrdiff_t(meshIndex(v, key, s)));
+    return RenderChange;
+  }
   if (key == "casters" || key == "compositors") {
     if (!limits.reshape) refuse(key, "cannot be changed on this server (started with --fixed-shape)");
     int& field = key == "casters" ? s.shape.casters : s.shape.compositors;
@@ -176,6 +249,18 @@ unsigned setField(const std::string& key, const json& v, ViewerSettings& s, cons
 }
 
 }  // namespace
+
+void styleMesh(const json& fields, TriangleMesh& mesh, const std::string& prefix) {
+  if (fields.contains("color")) mesh.color = colour(fields["color"], prefix + "color");
+  if (fields.contains("opacity")) mesh.opacity = float(number(fields["opacity"], prefix + "opacity", 0, 1));
+}
+
+void outlineBounds(const LineSet& outline, glm::dvec3& center, double& radius) {
+  glm::dvec3 lo(outline.points.at(0)), hi = lo;
+  for (const glm::vec3& p : outline.points) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+  center = (lo + hi) / 2.0;
+  radius = glm::length(hi - lo) / 2;
+}
 
 json parseClientMessage(const std::string& text) {
   json j = json::parse(text, nullptr, false);
@@ -239,6 +324,20 @@ json settingsJson(const ViewerSettings& s) {
   json lights = json::array();
   for (const Light& l : s.options.lights)
     lights.push_back({{"direction", {l.direction.x, l.direction.y, l.direction.z}}, {"intensity", l.intensity}});
+  json meshes = json::array();
+  for (const TriangleMesh& m : s.options.geometry.meshes)
+    meshes.push_back({{"name", m.name},
+                      {"triangles", m.triangles.size()},
+                      {"color", {m.color.r, m.color.g, m.color.b}},
+                      {"opacity", m.opacity}});
+  const CutPlane& cut = s.options.geometry.cut;
+  json cutJson{{"enabled", cut.enabled},
+               {"point", {cut.point.x, cut.point.y, cut.point.z}},
+               {"normal", {cut.normal.x, cut.normal.y, cut.normal.z}},
+               {"mode", cut.clip ? "clip" : "slice"},
+               {"textured", cut.textured},
+               {"opacity", cut.opacity},
+               {"colormap", s.cutColormap}};
   const InteractionSettings& in = s.interaction;
   return {{"mode", s.options.mode},
           {"isos", isos},
@@ -258,6 +357,9 @@ json settingsJson(const ViewerSettings& s) {
           {"balance", s.shape.balance == Balance::Rows ? "rows" : "squares"},
           {"casters", s.shape.casters},
           {"compositors", s.shape.compositors},
+          {"box", boxShown(s)},
+          {"cut", cutJson},
+          {"meshes", meshes},
           {"camera", json::parse(s.camera.toJson())}};
 }
 

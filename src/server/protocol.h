@@ -25,6 +25,13 @@ unsigned applyView(const nlohmann::json& message, ViewerSettings& s);
 unsigned applySet(const nlohmann::json& message, ViewerSettings& s, const ServerLimits& limits,
                   double valueLo, double valueHi);
 
+// A mesh's "color" and "opacity" fields, where present in `fields` (a
+// "load-mesh" message or a "mesh_style" setting, named by `prefix` in errors).
+void styleMesh(const nlohmann::json& fields, TriangleMesh& mesh, const std::string& prefix = "");
+
+// The centre of the volume's box and the distance from it to a corner.
+void outlineBounds(const LineSet& outline, glm::dvec3& center, double& radius);
+
 // The settings as the page shows them (the "state" message's "settings").
 nlohmann::json settingsJson(const ViewerSettings& s);
 

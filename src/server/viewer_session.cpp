@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "server/image_encoding.h"
+#include "server/mesh_upload.h"
 #include "server/protocol.h"
 #include "vol2/error.h"
 #include "vol2/io.h"
@@ -66,6 +67,14 @@ struct ViewerSession::RenderState {
 ViewerSession::ViewerSession(Volume volume, const ViewerSettings& initial, const ServerLimits& limits)
     : volume_(std::move(volume)), limits_(limits), settings_(initial), render_(std::make_unique<RenderState>()) {
   auto [lo, hi] = volume_.range();
+  settings_.outline = volumeOutline(volume_);
+  if (settings_.options.geometry.cut.colormap.colors.empty()) {
+    settings_.options.geometry.cut.colormap = TransferFunction::preset("grey", lo, hi);
+    settings_.cutColormap = "grey";
+  }
+  glm::dvec3 center;
+  double radius;
+  outlineBounds(settings_.outline, center, radius);
   info_ = {{"source", volume_.source},
            {"dims", {volume_.dims.x, volume_.dims.y, volume_.dims.z}},
            {"range", {lo, hi}},
@@ -78,7 +87,11 @@ ViewerSession::ViewerSession(Volume volume, const ViewerSettings& initial, const
              {"casters", limits.maxCasters},
              {"compositors", limits.maxCompositors},
              {"isos", limits.maxIsos},
-             {"reshape", limits.reshape}}}};
+             {"reshape", limits.reshape},
+             {"mesh_bytes", limits.maxMeshBytes},
+             {"meshes", limits.maxMeshes}}},
+           // the world box of the volume: where the cut plane's sliders reach
+           {"bounds", {{"center", {center.x, center.y, center.z}}, {"radius", radius}}}};
   // the nodes start before the server says where it is, so that the first frame comes at once
   render_->pipeline = std::make_unique<Pipeline>(volume_, initial.shape);
   thread_ = std::thread([this] { renderLoop(); });
@@ -131,8 +144,9 @@ std::string ViewerSession::handleMessage(const std::string& text) {
     std::string type = m["type"];
     if (type == "hello") return stateMessage();
     if (type == "save-view") return json{{"type", "view"}, {"camera", json::parse(viewJson())}}.dump();
+    if (type == "load-mesh") return loadMesh(m);
     if (type != "view" && type != "set")
-      throw ProtocolError("unknown message type '" + type + "' (hello, view, set, save-view)");
+      throw ProtocolError("unknown message type '" + type + "' (hello, view, set, load-mesh, save-view)");
     {
       std::lock_guard lock(mutex_);
       auto [lo, hi] = volume_.range();
@@ -148,6 +162,30 @@ std::string ViewerSession::handleMessage(const std::string& text) {
   } catch (const std::exception& e) {
     return json{{"type", "error"}, {"message", e.what()}}.dump();
   }
+}
+
+// Read and checked before the lock is taken: a big file does not hold up
+// the render thread or the other pages.
+std::string ViewerSession::loadMesh(const json& m) {
+  std::size_t dropped = 0;
+  TriangleMesh mesh = meshFromUpload(m, limits_, dropped);
+  json loaded{{"name", mesh.name}, {"triangles", mesh.triangles.size()}, {"dropped", dropped}};
+  {
+    std::lock_guard lock(mutex_);
+    Geometry& g = settings_.options.geometry;
+    if (int(g.meshes.size()) >= limits_.maxMeshes)
+      throw ProtocolError(mesh.name + ": already " + std::to_string(g.meshes.size()) +
+                          " meshes loaded, as many as this server holds; remove one first");
+    if (g.triangleCount() + mesh.triangles.size() > limits_.maxTriangles)
+      throw ProtocolError(mesh.name + ": with it the meshes would hold more than " +
+                          std::to_string(limits_.maxTriangles) + " triangles, as many as this server holds");
+    g.meshes.push_back(std::move(mesh));
+    changes_ |= RenderChange;
+    ++version_;
+  }
+  wake_.notify_all();
+  broadcastText(stateMessage());
+  return json{{"type", "ack"}, {"mesh", loaded}}.dump();
 }
 
 std::vector<std::shared_ptr<ViewerClient>> ViewerSession::liveClients() {
@@ -252,7 +290,9 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
               {"casters", casterLoads(s)},
               {"units", s.units},
               {"balance", current.shape.balance == Balance::Rows ? "rows" : "squares"},
-              {"overlay", current.overlay}};
+              {"overlay", current.overlay},
+              // the page maps drags of the cut plane through the camera it shows
+              {"camera", json::parse(current.camera.toJson())}};
   if (step->rockFrame >= 0) r.cine.emplace_back(header, jpeg);
   // the saved image is the user's view, not a turn of the cine loop
   publish(header, jpeg, step->rockFrame < 0 ? &f.image : nullptr);

@@ -46,8 +46,10 @@ class ViewerSession {
   std::string snapshotPng() const;  // the image shown last (empty before the first)
   std::string viewJson() const;     // the current camera, as `vol2 render --view` reads it
   std::string stateMessage() const; // the "state" message: settings and what the page needs
+  const ServerLimits& limits() const { return limits_; }
 
  private:
+  std::string loadMesh(const nlohmann::json& message);
   void renderLoop();
   // Waits for something to do; the Change bits since last time (0: none, go
   // on with the schedule or the cine loop), or nothing when stopping.

@@ -1,6 +1,7 @@
 #pragma once
 // Everything a viewer client can change: the view, what is rendered, how the
 // frames of a view are scheduled, and the pipeline's shape.
+#include <cstddef>
 #include <string>
 
 #include "sampling/refinement.h"
@@ -18,6 +19,9 @@ struct ViewerSettings {
   PipelineShape shape;
   bool overlay = false;    // the work-unit layout and load bars drawn into the frame (paper Plate 4)
   std::string tfPreset;    // the preset the transfer function came from; empty: edited or loaded
+  // Geometry the page toggles and moves (the rest is in options.geometry):
+  LineSet outline;           // the volume's box (volumeOutline), among options.geometry.lines when shown
+  std::string cutColormap;   // the preset the cut plane's colour map came from
 };
 
 // What a change touches, so that the render loop redoes only that.
@@ -34,6 +38,14 @@ struct ServerLimits {
   int maxCasters = 64, maxCompositors = 16;
   int maxIsos = 8;
   bool reshape = true;  // clients may change casters and compositors
+  // Uploaded meshes: bytes of one file, meshes held, triangles in all.
+  std::size_t maxMeshBytes = std::size_t(64) << 20;
+  int maxMeshes = 16;
+  std::size_t maxTriangles = 2'000'000;
+
+  // The largest client message read: an upload of maxMeshBytes in base64
+  // and its JSON around it, and never less than 1 MiB for the settings.
+  std::size_t maxMessageBytes() const { return (maxMeshBytes + 2) / 3 * 4 + (std::size_t(1) << 20); }
 };
 
 }  // namespace vol2::server

@@ -9,8 +9,6 @@ namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 
 namespace {
-// Client messages are small settings; a transfer function is the largest.
-constexpr std::size_t kMaxMessageBytes = 1 << 20;
 
 std::string errorMessage(const std::string& what) {
   return nlohmann::json{{"type", "error"}, {"message", what}}.dump();
@@ -24,7 +22,8 @@ void WebSocketSession::start(beast::http::request<beast::http::string_body> upgr
   // the stream's own timer is replaced by the WebSocket timeouts (pings, handshake)
   beast::get_lowest_layer(ws_).expires_never();
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-  ws_.read_message_max(kMaxMessageBytes);
+  // a bigger message ends the connection (close code 1009, "too big")
+  ws_.read_message_max(viewer_.limits().maxMessageBytes());
   ws_.async_accept(upgrade, beast::bind_front_handler(&WebSocketSession::onAccept, shared_from_this()));
 }
 
@@ -50,6 +49,7 @@ void WebSocketSession::onRead(beast::error_code ec, std::size_t) {
                             ? viewer_.handleMessage(beast::buffers_to_string(in_.data()))
                             : errorMessage("binary messages are not understood; send JSON text");
     in_.consume(in_.size());
+    if (in_.capacity() > (std::size_t(1) << 20)) in_.shrink_to_fit();  // after an upload: not kept per page
     if (!reply.empty()) deliverText(reply);
   } catch (const std::exception& e) {
     in_.consume(in_.size());
