@@ -42,6 +42,10 @@ if(NODE_EXECUTABLE AND EXISTS ${VOL2_CHROMIUM} AND EXISTS ${CMAKE_CURRENT_SOURCE
     COMMAND ${NODE_EXECUTABLE} viewer.test.mjs $<TARGET_FILE:vol2-cli> ${CMAKE_BINARY_DIR}/test-artifacts
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
   set_tests_properties(viewer_browser PROPERTIES TIMEOUT 300 ENVIRONMENT CHROMIUM=${VOL2_CHROMIUM})
+  add_test(NAME viewer_geometry_browser
+    COMMAND ${NODE_EXECUTABLE} geometry.test.mjs $<TARGET_FILE:vol2-cli> ${CMAKE_BINARY_DIR}/test-artifacts
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+  set_tests_properties(viewer_geometry_browser PROPERTIES TIMEOUT 300 ENVIRONMENT CHROMIUM=${VOL2_CHROMIUM})
 else()
   message(STATUS "viewer_browser test skipped: needs node, ${VOL2_CHROMIUM} and npm ci in tests/browser")
 endif()

@@ -5,6 +5,9 @@ import { Connection } from './connection.js';
 import { CameraControl } from './camera-control.js';
 import { TransferFunctionEditor } from './tf-editor.js';
 import { drawLoadGraph } from './load-graph.js';
+import { GeometryPanel } from './geometry-panel.js';
+import { CutPlaneControl } from './cut-plane-control.js';
+import { toHex } from './colour.js';
 
 const $ = (id) => document.getElementById(id);
 const image = $('image');
@@ -26,12 +29,16 @@ const send = (message) => connection.send(message);
 // page's own is on its way: an older state would undo what the user just
 // did. The server acknowledges each "set" after the state that includes it.
 let unacknowledged = 0, latestState = null;
-function set(fields) {
+function request(message) {
   unacknowledged += 1;
-  send({ type: 'set', ...fields });
+  send(message);
 }
+const set = (fields) => request({ type: 'set', ...fields });
 
+// the cut plane's drag first: it takes ctrl-drags before the camera sees them
+const cutPlane = new CutPlaneControl(image, set, () => viewer.last?.camera || viewer.settings?.camera);
 new CameraControl(image, send);
+const geometry = new GeometryPanel({ request, set, showError });
 const tfEditor = new TransferFunctionEditor($('tf-editor'), (tf) => set({ tf }));
 
 // ---- frames --------------------------------------------------------------
@@ -98,7 +105,8 @@ function receive(message) {
     latestState = null;
     applyState(appliedState);
   }
-  if (message.type === 'error') showError(message.message);
+  if (message.type === 'ack' && message.mesh) geometry.loaded(message.mesh);
+  if (message.type === 'error') { geometry.loaded(null); showError(message.message); }
   else if (message.type === 'view') download('vol2-view.json', JSON.stringify(message.camera, null, 1));
 }
 
@@ -151,6 +159,8 @@ function applyState({ settings, info, version }) {
   showLight(settings.lights[0].direction);
   showIsos(settings.isos);
   tfEditor.setFunction(settings.tf);
+  geometry.show(settings);
+  cutPlane.show(settings.cut);
   const iso = settings.mode === 'iso';
   $('iso-panel').hidden = !iso;
   $('tf-panel').hidden = iso;
@@ -167,6 +177,8 @@ function setUpControls(info) {
   $('compositors').max = info.limits.compositors;
   $('casters').disabled = $('compositors').disabled = !info.limits.reshape;
   tfEditor.setVolume(info.range, info.histogram);
+  geometry.setUp(info);
+  cutPlane.setUp(info);
 
   const onChange = (id, make) => $(id).addEventListener('change', () => set(make($(id))));
   onChange('mode', (e) => ({ mode: e.value }));
@@ -219,8 +231,6 @@ function sendLight() {
 }
 
 // ---- isosurfaces ---------------------------------------------------------
-
-const toHex = (rgb) => '#' + rgb.map((c) => Math.round(c * 255).toString(16).padStart(2, '0')).join('');
 
 function showIsos(isos) {
   const box = $('isos');

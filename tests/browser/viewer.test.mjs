@@ -5,77 +5,22 @@
 //   node viewer.test.mjs VOL2_COMMAND ARTIFACT_DIR
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
-import path from 'node:path';
-import { chromium } from 'playwright-core';
+import { openViewer, pixels as pixelsOf, meanDifference, waitForConverged as converged, changeControl as change } from './harness.mjs';
 
 const [vol2 = '../../build/vol2', artifacts = '../../build/test-artifacts'] = process.argv.slice(2);
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-mkdirSync(artifacts, { recursive: true });
 
-let server, browser, page;
-
-// Starts the server on port 0 and reads the address it prints.
-function startServer() {
-  return new Promise((resolve, reject) => {
-    const child = spawn(vol2, ['serve', 'shepp-logan:64', '--port', '0', '--size', '256x256'], { stdio: ['ignore', 'pipe', 'inherit'] });
-    let out = '';
-    child.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/http:\/\/[\d.]+:\d+\//);
-      if (m) resolve({ child, url: m[0] });
-    });
-    child.on('exit', (code) => reject(new Error(`vol2 serve exited with ${code} before printing its address`)));
-  });
-}
+let viewer, browser, page, server, shot;
 
 before(async () => {
-  server = await startServer();
-  browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--no-sandbox'] });
-  page = await browser.newPage({ viewport: { width: 1000, height: 800 } });
-  page.on('pageerror', (e) => console.error('page error:', e.message));
-  await page.goto(server.url);
+  viewer = await openViewer({ vol2, artifacts, prefix: 'viewer', serveArgs: ['shepp-logan:64', '--size', '256x256'] });
+  ({ browser, page, server, shot } = viewer);
 });
 
-after(async () => {
-  await browser?.close();
-  server?.child.kill();
-});
+after(async () => { await viewer?.close(); });
 
-// ---- helpers ---------------------------------------------------------------
-
-const shot = (name) => page.screenshot({ path: path.join(artifacts, `viewer-${name}.png`), fullPage: true });
-
-// The image canvas' pixels, RGB.
-const pixels = () =>
-  page.evaluate(() => {
-    const c = document.getElementById('image');
-    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    return Array.from(d.filter((_, i) => i % 4 !== 3));
-  });
-
-const meanDifference = (a, b) => {
-  assert.equal(a.length, b.length, 'images of different sizes');
-  let sum = 0;
-  for (let i = 0; i < a.length; ++i) sum += Math.abs(a[i] - b[i]);
-  return sum / a.length;
-};
-
-// Waits for a full-resolution frame showing the settings of `version` or later.
-async function waitForConverged(version) {
-  await page.waitForFunction(
-    (v) => { const f = window.vol2Viewer.last; return f && f.version >= v && f.converged; },
-    version, { timeout: 30000 });
-}
-
-// Sends a "set" through the page's controls and waits for the server's echo.
-async function changeControl(action) {
-  const before = await page.evaluate(() => window.vol2Viewer.version);
-  await action();
-  await page.waitForFunction((v) => window.vol2Viewer.version > v, before, { timeout: 10000 });
-  return page.evaluate(() => window.vol2Viewer.version);
-}
+const pixels = () => pixelsOf(page);
+const waitForConverged = (version) => converged(page, version);
+const changeControl = (action) => change(page, action);
 
 // ---- the tests, in the order a user meets them --------------------------------
 
