@@ -16,6 +16,7 @@
 #include <cstring>
 #include <vector>
 
+#include "io/base64_digit.h"
 #include "io/checks.h"
 #include "io/convert.h"
 #include "io/readers.h"
@@ -145,15 +146,6 @@ std::vector<double> numbers(const std::string& path, const std::string& text, st
   return v;
 }
 
-int b64value(unsigned char c) {
-  if (c >= 'A' && c <= 'Z') return c - 'A';
-  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-  if (c >= '0' && c <= '9') return c - '0' + 52;
-  if (c == '+') return 62;
-  if (c == '/') return 63;
-  return -1;
-}
-
 // Base64 where padded groups may end mid-stream (VTK encodes the header and
 // the data separately and concatenates them). Stops at '<' or the end.
 std::vector<unsigned char> decodeBase64(const std::string& path, const char* p, const char* end) {
@@ -169,7 +161,7 @@ std::vector<unsigned char> decodeBase64(const std::string& path, const char* p, 
       quad[n++] = 0;
       ++pad;
     } else {
-      int x = b64value(c);
+      int x = base64Digit(c);
       if (x < 0 || pad) throw InputError(path, "corrupt base64 data");
       quad[n++] = x;
     }

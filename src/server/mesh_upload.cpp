@@ -4,6 +4,7 @@
 #include <cctype>
 #include <sstream>
 
+#include "io/base64_digit.h"
 #include "server/protocol.h"
 #include "vol2/error.h"
 #include "vol2/io.h"
@@ -11,16 +12,6 @@
 namespace vol2::server {
 
 namespace {
-
-// The value of one base64 digit, or -1.
-int digit(unsigned char c) {
-  if (c >= 'A' && c <= 'Z') return c - 'A';
-  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-  if (c >= '0' && c <= '9') return c - '0' + 52;
-  if (c == '+') return 62;
-  if (c == '/') return 63;
-  return -1;
-}
 
 std::string lowerExtension(const std::string& name) {
   auto dot = name.rfind('.');
@@ -90,7 +81,7 @@ std::string decodeBase64(std::string_view text, const std::string& field, std::s
     for (std::size_t k = 0; k < 4; ++k) {
       std::size_t at = i + k;
       bool pad = at >= text.size() - padding;
-      int d = pad ? 0 : digit(static_cast<unsigned char>(text[at]));
+      int d = pad ? 0 : io::base64Digit(static_cast<unsigned char>(text[at]));
       if (d < 0) bad("character " + std::to_string(at) + " is not a base64 digit");
       bits = bits << 6 | unsigned(d);
     }
