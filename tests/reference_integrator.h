@@ -173,6 +173,40 @@ struct Pixel {
   double depth = std::numeric_limits<double>::infinity();
 };
 
+// Triangles on a ray (R4), nearest first: where the ray meets each
+// triangle's plane, kept when that point lies inside all three edges; flat
+// lit with the face normal, premultiplied by the mesh's opacity.
+struct GeometryHit {
+  double t;
+  glm::dvec3 rgb;  // premultiplied
+  double alpha;
+};
+inline std::vector<GeometryHit> triangleHits(const RenderOptions& o, const Lighting& light, const PixelRay& ray) {
+  std::vector<GeometryHit> hits;
+  const Material& m = o.material;
+  for (const TriangleMesh& mesh : o.geometry.meshes) {
+    double alpha = std::clamp(double(mesh.opacity), 0.0, 1.0);
+    for (const glm::uvec3& tri : mesh.triangles) {
+      glm::dvec3 a(mesh.vertices[tri.x]), b(mesh.vertices[tri.y]), c(mesh.vertices[tri.z]);
+      glm::dvec3 n = glm::cross(b - a, c - a);
+      double facing = glm::dot(n, ray.direction);
+      if (facing == 0 || !(alpha > 0)) continue;
+      double t = glm::dot(n, a - ray.origin) / facing;
+      if (!(t > 0)) continue;
+      glm::dvec3 x = ray.origin + t * ray.direction;
+      // inside: x on the same side of each edge as the triangle
+      bool inside = glm::dot(glm::cross(b - a, x - a), n) >= 0 && glm::dot(glm::cross(c - b, x - b), n) >= 0 &&
+                    glm::dot(glm::cross(a - c, x - c), n) >= 0;
+      if (!inside) continue;
+      glm::dvec2 l = light.at(n);
+      glm::dvec3 rgb = glm::dvec3(mesh.color) * (m.ambient + m.diffuse * l.x) + m.specular * l.y;
+      hits.push_back({t, alpha * rgb, alpha});
+    }
+  }
+  std::sort(hits.begin(), hits.end(), [](const GeometryHit& x, const GeometryHit& y) { return x.t < y.t; });
+  return hits;
+}
+
 // One ray of the model.
 inline Pixel castRay(const Field& field, const Lighting& light, const RenderOptions& o,
                      const Settings& s, const PixelRay& ray) {
@@ -184,23 +218,6 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
   };
   const glm::dvec3 io = glm::dvec3(field.worldToIndex() * glm::dvec4(ray.origin, 1.0));
   const glm::dvec3 id = glm::dmat3(field.worldToIndex()) * ray.direction;
-  // the part of the ray (t >= 0) inside the box [0, dims-1]
-  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-  const glm::dvec3 hi = glm::dvec3(field.dims() - 1);
-  for (int a = 0; a < 3; ++a) {
-    if (id[a] == 0) {
-      if (io[a] < 0 || io[a] > hi[a]) return px;
-      continue;
-    }
-    double ta = -io[a] / id[a], tb = (hi[a] - io[a]) / id[a];
-    t0 = std::max(t0, std::min(ta, tb));
-    t1 = std::min(t1, std::max(ta, tb));
-  }
-  if (t0 > t1) return px;
-  const double h = o.stepVoxels * field.minSpacing() / s.refine;
-  const long first = long(std::ceil(t0 / h - 1e-9)), last = long(std::floor(t1 / h + 1e-9));
-  if (first > last) return px;
-
   const double unit = o.opacityUnitDistance > 0 ? o.opacityUnitDistance : field.minSpacing();
   const double stop = o.earlyTermination ? o.terminationOpacity : 2.0;
   const Material& m = o.material;
@@ -216,6 +233,34 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
     px.rgba = glm::dvec4(C, A);
     return px;
   };
+  // triangles (not in mip, which only projects a maximum) merge in by distance
+  const std::vector<GeometryHit> hits = o.mode == "mip" ? std::vector<GeometryHit>{} : triangleHits(o, light, ray);
+  std::size_t nextHit = 0;
+  auto hitsBefore = [&](double t) {
+    for (; nextHit < hits.size() && hits[nextHit].t < t && A < stop; ++nextHit)
+      composite(hits[nextHit].rgb, hits[nextHit].alpha, hits[nextHit].t);
+  };
+  auto remainingHits = [&] {
+    hitsBefore(std::numeric_limits<double>::infinity());
+    return done();
+  };
+
+  // the part of the ray (t >= 0) inside the box [0, dims-1]
+  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  const glm::dvec3 hi = glm::dvec3(field.dims() - 1);
+  for (int a = 0; a < 3; ++a) {
+    if (id[a] == 0) {
+      if (io[a] < 0 || io[a] > hi[a]) return remainingHits();
+      continue;
+    }
+    double ta = -io[a] / id[a], tb = (hi[a] - io[a]) / id[a];
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
+  }
+  if (t0 > t1) return remainingHits();
+  const double h = o.stepVoxels * field.minSpacing() / s.refine;
+  const long first = long(std::ceil(t0 / h - 1e-9)), last = long(std::floor(t1 / h + 1e-9));
+  if (first > last) return remainingHits();
 
   if (o.mode == "mip") {
     double vmax = -std::numeric_limits<double>::infinity();
@@ -240,6 +285,8 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
         }
         std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.t < b.t; });
         for (const Hit& hit : hits) {
+          hitsBefore(hit.t);
+          if (A >= stop) return done();
           const IsoSurface& iso = o.isos[hit.iso];
           glm::dvec2 l = light.at(gradient(point(hit.t)));
           glm::dvec3 rgb = glm::dvec3(iso.color) * (m.ambient + m.diffuse * l.x) + m.specular * l.y;
@@ -251,13 +298,17 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
         }
       }
       prev = v;
+      hitsBefore(t);
+      if (A >= stop) return done();
     }
-    return done();
+    return remainingHits();
   }
 
   const bool shaded = o.mode == "dvr-shaded";
   for (long j = first; j <= last; ++j) {
     double t = j * h;
+    hitsBefore(t);
+    if (A >= stop) break;
     glm::dvec3 p = point(t);
     double v = field.at(p);
     double a = std::clamp(double(o.tf.alpha(v)), 0.0, 1.0);
@@ -272,7 +323,7 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
     composite(rgb, alpha, t);
     if (A >= stop) break;
   }
-  return done();
+  return remainingHits();
 }
 
 // A whole frame of the model, one ray per pixel centre.

@@ -89,6 +89,11 @@ class Frame {
   // Cast the ray through image point (x, y) (pixels, as Camera::ray) across
   // the renderer's slab (the whole volume unless it was given one).
   RaySegment cast(double x, double y, RenderStats& stats) const;
+  // With triangles: those whose screen box meets the pixel rectangle
+  // [x0, x1) x [y0, y1) (few, for a work unit), and a ray through that
+  // rectangle that tests only them (paper §5: per screen region).
+  std::vector<std::uint32_t> trianglesIn(double x0, double y0, double x1, double y1) const;
+  RaySegment cast(double x, double y, RenderStats& stats, const std::vector<std::uint32_t>& triangles) const;
   const RenderOptions& options() const;
   const Camera& camera() const;
   Compositing compositing() const;  // of this frame's mode

@@ -74,6 +74,7 @@ class Caster {
     if (spec_.refinesOnCompositors(map_.slabs)) return castFirstRound(unit);
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
+    enterUnit(rect);
     RenderStats stats;
     std::uint64_t rays = 0;
     std::optional<AdaptiveSquare> square;
@@ -87,7 +88,7 @@ class Caster {
         for (int x = part.x0; x < part.x1; ++x) {
           if (!castsSample(spec_, x, y)) continue;
           if (square) m.segments.push_back(segmentOf(square->at(x - rect.x0, y - rect.y0)));
-          else m.segments.push_back(frame_ ? frame_->cast(x * s + 0.5, y * s + 0.5, stats) : RaySegment{});
+          else m.segments.push_back(frame_ ? castRay(x * s + 0.5, y * s + 0.5, stats) : RaySegment{});
         }
       if (!square) rays += m.segments.size();
       if (!m.segments.empty()) t_.send(node_, map_.compositor(band), wire::encode(m));
@@ -106,7 +107,7 @@ class Caster {
     const int s = grid_.spacing;
     const SquareSampling q = squareSampling(spec_);
     auto castAt = [&](int x, int y) {
-      return sampleOf(frame_->cast((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats));
+      return sampleOf(castRay((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats));
     };
     return sampleSquare(q.side, q.coarse, q.mode, q.threshold, q.surfaces, castAt);
   }
@@ -128,19 +129,29 @@ class Caster {
   msg::CastCost castRound(int refiner, int unit, int round, const Positions& positions) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
+    enterUnit(rect);
     const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
     RenderStats stats;
     msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
     out.segments.reserve(positions.size());
     for (int i : positions)
-      out.segments.push_back(frame_->cast((rect.x0 + i % row) * double(s) + 0.5, (rect.y0 + i / row) * double(s) + 0.5,
-                                          stats));
+      out.segments.push_back(castRay((rect.x0 + i % row) * double(s) + 0.5, (rect.y0 + i / row) * double(s) + 0.5,
+                                     stats));
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     out.cost = {std::chrono::duration<double>(Clock::now() - t0).count(), out.segments.size(), stats.samples,
                 stats.samplesSkipped, stats.raysTerminatedEarly};
     t_.send(node_, refiner, wire::encode(out));
     return out.cost;
   }
+
+  // The triangles that rays of a unit can hit (paper §5: each caster tests
+  // triangles' screen boxes against its screen region), found once per unit.
+  void enterUnit(const SampleRect& rect) {
+    if (!frame_) return;
+    const double s = grid_.spacing;  // adaptive squares also cast their far edge: one more sample
+    unitTriangles_ = frame_->trianglesIn(rect.x0 * s, rect.y0 * s, (rect.x1 + 1) * s, (rect.y1 + 1) * s);
+  }
+  RaySegment castRay(double x, double y, RenderStats& stats) const { return frame_->cast(x, y, stats, unitTriangles_); }
 
   Transport& t_;
   NodeMap map_;
@@ -152,6 +163,7 @@ class Caster {
   std::vector<SampleRect> units_;
   SampleGrid grid_;
   std::optional<Frame> frame_;
+  std::vector<std::uint32_t> unitTriangles_;
 };
 
 }  // namespace

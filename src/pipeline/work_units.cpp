@@ -55,7 +55,7 @@ SquareSampling squareSampling(const FrameSpec& spec) {
   q.coarse = std::clamp(spec.adaptiveFrom / s, 1, q.side);
   q.mode = spec.adaptive == 1 ? Subdivision::Full : spec.adaptive == 2 ? Subdivision::Partial : Subdivision::Off;
   q.threshold = spec.threshold;
-  q.surfaces = spec.options.mode == "iso" && spec.surfaceCodes;
+  q.surfaces = spec.surfaceCodes;  // isosurfaces and geometry (codes are 0 otherwise)
   return q;
 }
 

@@ -12,6 +12,8 @@
 //   static void previous(frame, state, value);     the sample before a run
 //   static bool sample(frame, state, walk, k, value, corners, p, stats);
 //                                                  false: the ray is done
+//   static bool geometry(frame, state, hit);       a triangle or the cut plane
+//                                                  between samples; false: done
 //   static RaySegment finish(frame, state);
 //
 // Adding a mode is writing one such struct in src/render/cores/ and

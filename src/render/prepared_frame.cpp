@@ -41,7 +41,11 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   bakeLut();
   bakeShadingTable(core->shaded);
   markActiveCells(core->cellActive);
+  const Geometry& g = opt.geometry;
+  if (!g.meshes.empty() || g.cut.enabled) geometry = std::make_unique<const FrameGeometry>(*this);
 }
+
+PreparedFrame::~PreparedFrame() = default;
 
 void PreparedFrame::bakeLut() {
   double unit = options.opacityUnitDistance > 0 ? options.opacityUnitDistance : field.minSpacing();
@@ -125,20 +129,10 @@ void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, 
     cellActive_[i] = active(*this, float(c.lo[i]), float(c.hi[i])) ? 1 : 0;
 }
 
-// The first sample index k with k*step >= t (the same float expression in
-// every slab, so that neighbouring slabs agree on who owns a sample).
-static int firstSampleAtOrAfter(double t, float step) {
-  int k = int(std::ceil(t / step));
-  while (double(float(k) * step) < t) ++k;
-  while (double(float(k - 1) * step) >= t) --k;
-  return k;
-}
-
-RayWalk PreparedFrame::walk(double x, double y) const {
-  Ray ray = pixelRays.ray(x, y);
+RayWalk PreparedFrame::walk(const Ray& ray) const {
   glm::dvec3 o = glm::dvec3(worldToIndex * glm::dvec4(ray.origin, 1.0));
   glm::dvec3 d = glm::dmat3(worldToIndex) * ray.direction;
-  RayWalk w{glm::vec3(o), glm::vec3(d), step, 0, -1, false};
+  RayWalk w{glm::vec3(o), glm::vec3(d), step, 0, -1, false, nullptr};
   // clip against the box of voxel centres [0, dims-1]
   const glm::ivec3 dims = field.layout().dims;
   double t0 = 0, t1 = std::numeric_limits<double>::infinity();

@@ -4,10 +4,13 @@
 // its opacity corrected for the step, the shading table, the macrocells that
 // can contribute, and the core function's entry point.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "render/frame_geometry.h"
+#include "render/ray_walk.h"
 #include "render/render_field.h"
 #include "render/trilinear.h"
 #include "vol2/camera.h"
@@ -17,16 +20,6 @@
 namespace vol2 {
 
 class PreparedFrame;
-
-// A ray in index space, sampled at world distances t_k = k * step from the eye.
-struct RayWalk {
-  glm::vec3 origin;     // index space
-  glm::vec3 direction;  // index-space change per unit world distance
-  float step;           // world distance between samples
-  int first, last;      // sample indices inside the slab (first > last: misses)
-  bool previousInside;  // the sample before `first` lies in the volume (another slab's)
-  glm::vec3 at(int k) const { return origin + (float(k) * step) * direction; }
-};
 
 using CastFunction = RaySegment (*)(const PreparedFrame&, const RayWalk&, RenderStats&);
 
@@ -43,10 +36,19 @@ class PreparedFrame {
 
   PreparedFrame(const RenderField& field, const Camera& camera, const RenderOptions& options);
 
-  RayWalk walk(double x, double y) const;  // the ray through image point (x, y)
-  RaySegment cast(double x, double y, RenderStats& stats) const {
-    RayWalk w = walk(x, y);
+  ~PreparedFrame();
+  RayWalk walk(const Ray& ray) const;  // index space, clipped to the volume and the slab
+  // The ray through image point (x, y); with geometry, it tests `triangles`
+  // (indices, see FrameGeometry::trianglesIn) or all when null.
+  RaySegment cast(double x, double y, RenderStats& stats,
+                  const std::vector<std::uint32_t>* triangles = nullptr) const {
+    const Ray ray = pixelRays.ray(x, y);
+    RayWalk w = walk(ray);
     ++stats.rays;
+    if (!geometry) return castFn(*this, w, stats);
+    RayHits hits;
+    geometry->collect(ray, w, triangles, hits);
+    if (hits.count > 0) w.hits = &hits;
     return castFn(*this, w, stats);
   }
 
@@ -81,6 +83,7 @@ class PreparedFrame {
   float termination;
   CastFunction castFn;
   Compositing compositing;
+  std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none
 
  private:
   void bakeLut();

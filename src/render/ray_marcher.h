@@ -68,13 +68,30 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
     return sampleCodes(codes, c);
   };
 
+  // Geometry hits (ray setup found them) are merged in by distance: a hit
+  // is composited once the samples in front of it are.
+  const GeometryHit *hit = nullptr, *hitsEnd = nullptr;
+  if (w.hits) hit = w.hits->begin(), hitsEnd = w.hits->end();
+  auto compositeHitsBefore = [&](int k) {  // false: the ray is done
+    for (; hit != hitsEnd && hit->k <= k; ++hit)
+      if (!Core::geometry(f, s, *hit)) return false;
+    return true;
+  };
+  auto done = [&]() {
+    ++stats.raysTerminatedEarly;
+    return Core::finish(f, s);
+  };
+  int k = w.first;
+  if (!compositeHitsBefore(k)) return done();
+  int hitK = hit != hitsEnd ? hit->k : std::numeric_limits<int>::max();
+
   CellWalk cw(w, glm::clamp(w.at(w.first), glm::vec3(0), maxPos), grid.cells);
   const float invStep = 1.0f / w.step;  // a multiply per cell instead of a divide
   bool resumed = true;  // the sample before k was not taken
-  int k = w.first;
   for (bool inGrid = true; k <= w.last;) {
     // samples [k, end) lie in the current cell; past the grid, all that remain
-    int end = inGrid ? std::clamp(int(std::ceil(cw.exitT() * invStep)), k, w.last + 1) : w.last + 1;
+    int cellEnd = inGrid ? std::clamp(int(std::ceil(cw.exitT() * invStep)), k, w.last + 1) : w.last + 1;
+    int end = std::min(cellEnd, hitK);
     if (end > k) {
       std::size_t ci = grid.index(cw.cell.x, cw.cell.y, cw.cell.z);
       if (skipping && inGrid && (!f.cellActive(ci) || !Core::worthVisiting(s, grid.hi[ci]))) {
@@ -84,14 +101,11 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
             glm::vec3 p;
             Corners c;
             float v = takeSample(k, p, c);
-            if (!Core::sample(f, s, w, k, v, c, p, stats)) {
-              ++stats.raysTerminatedEarly;
-              return Core::finish(f, s);
-            }
+            if (!Core::sample(f, s, w, k, v, c, p, stats)) return done();
             ++k;
           }
         }
-        stats.samplesSkipped += std::uint64_t(end - k);
+        stats.samplesSkipped += std::uint64_t(std::max(0, end - k));
         resumed = true;
       } else {
         glm::vec3 p;
@@ -102,24 +116,30 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
         resumed = false;
         for (; k < end; ++k) {
           float v = takeSample(k, p, c);
-          if (!Core::sample(f, s, w, k, v, c, p, stats)) {
-            ++stats.raysTerminatedEarly;
-            return Core::finish(f, s);
-          }
+          if (!Core::sample(f, s, w, k, v, c, p, stats)) return done();
         }
       }
-      k = end;
+      k = std::max(k, end);
+    }
+    if (k == hitK) {  // the cell goes on behind the hit
+      if (!compositeHitsBefore(k)) return done();
+      hitK = hit != hitsEnd ? hit->k : std::numeric_limits<int>::max();
+      continue;
     }
     if (inGrid) inGrid = cw.advance();
   }
+  if (!compositeHitsBefore(std::numeric_limits<int>::max())) return done();
   return Core::finish(f, s);
 }
 
 template <class Core, class T>
 RaySegment marchRay(const PreparedFrame& f, const RayWalk& w, RenderStats& stats) {
-  if (w.first > w.last) return Core::finish(f, typename Core::State{});
+  const bool samples = w.first <= w.last;
+  if (!samples && !w.hits) return Core::finish(f, typename Core::State{});
   RaySegment segment = marchSamples<Core, T>(f, w, stats);
-  segment.start = float(w.first) * w.step;
+  // where its first sample or hit lies, which orders the slabs' segments
+  segment.start = samples ? float(w.first) * w.step : std::numeric_limits<float>::infinity();
+  if (w.hits && w.hits->count > 0) segment.start = std::min(segment.start, w.hits->hit[0].t);
   return segment;
 }
 

@@ -40,6 +40,12 @@ std::string RenderStats::toJson() const {
 Frame::Frame(std::shared_ptr<const PreparedFrame> p) : p_(std::move(p)) {}
 Frame::~Frame() = default;
 RaySegment Frame::cast(double x, double y, RenderStats& stats) const { return p_->cast(x, y, stats); }
+RaySegment Frame::cast(double x, double y, RenderStats& stats, const std::vector<std::uint32_t>& triangles) const {
+  return p_->cast(x, y, stats, &triangles);
+}
+std::vector<std::uint32_t> Frame::trianglesIn(double x0, double y0, double x1, double y1) const {
+  return p_->geometry ? p_->geometry->trianglesIn(x0, y0, x1, y1) : std::vector<std::uint32_t>{};
+}
 const RenderOptions& Frame::options() const { return p_->options; }
 const Camera& Frame::camera() const { return p_->camera; }
 Compositing Frame::compositing() const { return p_->compositing; }
@@ -118,9 +124,11 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
   parallelFor(tilesX * tilesY, options.threads, [&](int tile, unsigned worker) {
     RenderStats& st = perThread[worker];
     int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;
+    std::vector<std::uint32_t> triangles;
+    if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + kTile, y0 + kTile);
     for (int y = y0; y < std::min(y0 + kTile, options.height); ++y)
       for (int x = x0; x < std::min(x0 + kTile, options.width); ++x) {
-        RaySegment s = frame.cast(x + 0.5, y + 0.5, st);
+        RaySegment s = frame.cast(x + 0.5, y + 0.5, st, &triangles);
         std::size_t i = std::size_t(y) * options.width + x;
         img.rgba[i] = s.rgba;
         img.depth[i] = s.depth;

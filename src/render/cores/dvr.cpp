@@ -21,6 +21,7 @@ struct DvrCore {
     return s.add(f, f.lut[f.lutBin(v)], float(k) * w.step);
   }
 
+  static bool geometry(const PreparedFrame& f, State& s, const GeometryHit& h) { return s.addHit(f, h); }
   static RaySegment finish(const PreparedFrame&, const State& s) { return s.segment(); }
 };
 

@@ -25,6 +25,7 @@ struct DvrShadedCore {
     return s.add(f, glm::vec4(rgb, e.a), float(k) * w.step);
   }
 
+  static bool geometry(const PreparedFrame& f, State& s, const GeometryHit& h) { return s.addHit(f, h); }
   static RaySegment finish(const PreparedFrame&, const State& s) { return s.segment(); }
 };
 

@@ -1,6 +1,7 @@
 #pragma once
 // Front-to-back "over" compositing of premultiplied samples along one ray,
 // shared by the core functions that accumulate colour.
+#include <cstdint>
 #include <limits>
 
 #include <glm/glm.hpp>
@@ -12,6 +13,13 @@ namespace vol2 {
 struct FrontToBack {
   glm::vec4 acc{0};
   float depth = std::numeric_limits<float>::infinity();
+  std::uint32_t surfaces = 0;  // the surfaces crossed, 4 bits each, oldest lowest
+  int crossings = 0;
+
+  void markSurface(std::uint32_t code) {
+    if (crossings < 8) surfaces |= code << (4 * crossings);
+    ++crossings;
+  }
 
   // Add a premultiplied sample at world distance t; false once opaque enough
   // to stop (early ray termination).
@@ -25,7 +33,13 @@ struct FrontToBack {
     RaySegment out;
     out.rgba = acc;
     out.depth = depth;
+    out.surfaces = surfaces;
     return out;
+  }
+  // Geometry (triangles, the cut plane) at its place along the ray.
+  bool addHit(const PreparedFrame& f, const GeometryHit& h) {
+    markSurface(h.code);
+    return add(f, h.rgba, h.t);
   }
 };
 

@@ -15,8 +15,6 @@ struct IsoCore {
     FrontToBack colour;
     float prev = 0;
     bool hasPrev = false;
-    std::uint32_t surfaces = 0;  // 4 bits per crossing, oldest lowest
-    int crossings = 0;
   };
   static constexpr Compositing kCompositing = Compositing::Over;
   static constexpr bool kShaded = true;
@@ -53,19 +51,15 @@ struct IsoCore {
       glm::vec2 light = f.shade(cornersAt(f.field.layout(), p), p, stats);
       const Material& m = f.options.material;
       glm::vec3 rgb = iso.color * (m.ambient + m.diffuse * light.x) + m.specular * light.y;
-      if (s.crossings < 8) s.surfaces |= std::uint32_t(hits[h].iso + 1) << (4 * s.crossings);
-      ++s.crossings;
+      s.colour.markSurface(std::uint32_t(hits[h].iso + 1));
       if (s.colour.depth == std::numeric_limits<float>::infinity()) s.colour.depth = t;
       if (!s.colour.add(f, glm::vec4(rgb * iso.opacity, iso.opacity), t)) return false;
     }
     return true;
   }
 
-  static RaySegment finish(const PreparedFrame&, const State& s) {
-    RaySegment out = s.colour.segment();
-    out.surfaces = s.surfaces;
-    return out;
-  }
+  static bool geometry(const PreparedFrame& f, State& s, const GeometryHit& h) { return s.colour.addHit(f, h); }
+  static RaySegment finish(const PreparedFrame&, const State& s) { return s.colour.segment(); }
 };
 
 VOL2_REGISTER_CORE(IsoCore, "iso");

@@ -27,6 +27,9 @@ struct MipCore {
     return s.max < float(f.field.maxCode());  // nothing can beat the top of the range
   }
 
+  // A maximum has no depth to place geometry at: geometry only stops the ray
+  // (what lies behind an opaque hit, or beyond a clipping plane, is not projected).
+  static bool geometry(const PreparedFrame&, State&, const GeometryHit&) { return true; }
   static RaySegment finish(const PreparedFrame& f, const State& s) {
     if (s.max < 0) return {};
     RaySegment out;

@@ -1,0 +1,212 @@
+#include "render/frame_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "render/prepared_frame.h"
+#include "render/trilinear.h"
+
+namespace vol2 {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// The first sample behind a hit at t: samples at exactly t lie in front.
+int sampleBehind(double t, float step) { return firstSampleAtOrAfter(std::nextafter(t, INFINITY), step); }
+
+glm::vec4 screenBox(const Camera& cam, int width, int height, const glm::vec3 (&v)[3]) {
+  glm::vec4 box(kInf, kInf, -kInf, -kInf);
+  for (const glm::vec3& p : v) {
+    glm::dvec3 s = cam.project(glm::dvec3(p), width, height);
+    // a vertex at or behind the eye: the triangle may cover any pixel
+    if (!(s.z > 1e-9)) return glm::vec4(-kInf, -kInf, kInf, kInf);
+    box = glm::vec4(std::min(box.x, float(s.x)), std::min(box.y, float(s.y)), std::max(box.z, float(s.x)),
+                    std::max(box.w, float(s.y)));
+  }
+  return box + glm::vec4(-1, -1, 1, 1);  // rays at pixel centres, rounding
+}
+
+// Bilinear value and gradient (per unit of plane coordinates) of a grid.
+bool sampleGrid(const PlaneContours& c, glm::vec2 at, float& value, glm::vec2& gradient) {
+  if (c.columns < 2 || c.rows < 2 || c.values.size() != std::size_t(c.columns) * c.rows) return false;
+  glm::vec2 g = (at - c.origin) / c.step;
+  if (!(g.x >= 0 && g.y >= 0 && g.x <= float(c.columns - 1) && g.y <= float(c.rows - 1))) return false;
+  int i = std::min(int(g.x), c.columns - 2), j = std::min(int(g.y), c.rows - 2);
+  float fx = g.x - float(i), fy = g.y - float(j);
+  auto v = [&](int di, int dj) { return c.values[std::size_t(j + dj) * c.columns + (i + di)]; };
+  float v00 = v(0, 0), v10 = v(1, 0), v01 = v(0, 1), v11 = v(1, 1);
+  float top = v00 + (v10 - v00) * fx, bottom = v01 + (v11 - v01) * fx;
+  value = top + (bottom - top) * fy;
+  gradient = glm::vec2(((v10 - v00) * (1 - fy) + (v11 - v01) * fy) / c.step.x, (bottom - top) / c.step.y);
+  return std::isfinite(value);
+}
+
+}  // namespace
+
+FrameGeometry::FrameGeometry(const PreparedFrame& f) : f_(f), cut_(f.options.geometry.cut) {
+  for (const TriangleMesh& m : f.options.geometry.meshes) addMesh(m);
+  const double len = glm::length(cut_.normal);
+  cut_.enabled = cut_.enabled && len > 0 && std::isfinite(len) && std::isfinite(glm::length(cut_.point));
+  if (!cut_.enabled) return;
+  n_ = cut_.normal / len;
+  cut_.axes(u_, v_);
+  // the colour map over the codes, like the transfer function's table; grey
+  // over the stored range when none is given
+  const double lo = f.field.physical(0), hi = f.field.physical(f.field.maxCode());
+  planeLut_.resize(PreparedFrame::kLutSize);
+  for (int b = 0; b < PreparedFrame::kLutSize; ++b) {
+    double v = f.field.physical(b / double(f.lutScale));
+    planeLut_[b] = cut_.colormap.colors.empty() ? glm::vec3(float(hi > lo ? (v - lo) / (hi - lo) : 1))
+                                                : cut_.colormap.color(v);
+  }
+  pixelAngle_ = 2 * f.pixelRays.halfH / f.pixelRays.height;
+}
+
+void FrameGeometry::addMesh(const TriangleMesh& mesh) {
+  const float opacity = std::clamp(mesh.opacity, 0.0f, 1.0f);
+  if (!(opacity > 0)) return;
+  const Material& m = f_.options.material;
+  for (const glm::uvec3& t : mesh.triangles) {
+    if (t.x >= mesh.vertices.size() || t.y >= mesh.vertices.size() || t.z >= mesh.vertices.size()) continue;
+    const glm::vec3 v[3] = {mesh.vertices[t.x], mesh.vertices[t.y], mesh.vertices[t.z]};
+    glm::vec3 normal = glm::cross(v[1] - v[0], v[2] - v[0]);
+    float area = glm::length(normal);
+    if (!(area > 0) || !std::isfinite(area)) continue;  // degenerate or not finite: draws nothing
+    // flat shading: one normal, hence (directional lights) one colour per face
+    glm::vec2 light = f_.lightAt(normal / area);
+    glm::vec3 rgb = mesh.color * (m.ambient + m.diffuse * light.x) + m.specular * light.y;
+    triangles_.push_back({v[0], v[1] - v[0], v[2] - v[0], glm::vec4(rgb * opacity, opacity),
+                          screenBox(f_.camera, f_.options.width, f_.options.height, v)});
+  }
+}
+
+std::vector<std::uint32_t> FrameGeometry::trianglesIn(double x0, double y0, double x1, double y1) const {
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t i = 0; i < triangles_.size(); ++i) {
+    const glm::vec4& b = triangles_[i].screen;
+    if (b.x < x1 && b.z >= x0 && b.y < y1 && b.w >= y0) out.push_back(i);
+  }
+  return out;
+}
+
+bool FrameGeometry::owns(const RayWalk& w, float t) const {
+  const Slab& slab = f_.field.slab();
+  const bool first = slab.begin <= 0, last = slab.isLast(f_.field.layout().dims);
+  if (first && last) return true;
+  // by the hit's position along the slab axis, as samples are owned
+  const float c = w.origin[slab.axis] + t * w.direction[slab.axis];
+  return (first || c >= float(slab.begin)) && (last || c < float(slab.end));
+}
+
+void FrameGeometry::add(RayHits& hits, const GeometryHit& h) const {
+  int i;
+  if (hits.count < RayHits::kMax) {
+    i = hits.count++;
+  } else {
+    if (hits.hit[RayHits::kMax - 1].t <= h.t) return;  // the farthest kept is nearer
+    i = RayHits::kMax - 1;
+  }
+  for (; i > 0 && hits.hit[i - 1].t > h.t; --i) hits.hit[i] = hits.hit[i - 1];
+  hits.hit[i] = h;
+}
+
+void FrameGeometry::collect(const Ray& ray, RayWalk& w, const std::vector<std::uint32_t>* candidates,
+                            RayHits& hits) const {
+  hits.count = 0;
+  if (cut_.enabled && cut_.clip) clipToPlane(ray, w);
+  const glm::vec3 o(ray.origin), d(ray.direction);
+  auto test = [&](const Triangle& tr) {  // Moller-Trumbore
+    glm::vec3 p = glm::cross(d, tr.e2);
+    float det = glm::dot(tr.e1, p);
+    if (det == 0) return;
+    float inv = 1.0f / det;
+    glm::vec3 s = o - tr.a;
+    float u = glm::dot(s, p) * inv;
+    if (!(u >= 0 && u <= 1)) return;
+    glm::vec3 q = glm::cross(s, tr.e1);
+    float v = glm::dot(d, q) * inv;
+    if (!(v >= 0 && u + v <= 1)) return;
+    float t = glm::dot(tr.e2, q) * inv;
+    if (t > 0) add(hits, {t, sampleBehind(t, w.step), tr.rgba, kTriangleCode});
+  };
+  if (candidates)
+    for (std::uint32_t i : *candidates) test(triangles_[i]);
+  else
+    for (const Triangle& tr : triangles_) test(tr);
+  GeometryHit plane;
+  if (cut_.enabled && cut_.textured && planeHit(ray, w, plane)) add(hits, plane);
+  // nothing behind an opaque hit shows: no slab samples or composites it
+  for (int i = 0; i < hits.count; ++i)
+    if (hits.hit[i].rgba.a >= 1) {
+      w.last = std::min(w.last, hits.hit[i].k - 1);
+      hits.count = i + 1;
+      break;
+    }
+  int kept = 0;
+  for (int i = 0; i < hits.count; ++i)
+    if (owns(w, hits.hit[i].t)) hits.hit[kept++] = hits.hit[i];
+  hits.count = kept;
+}
+
+// Keeps the samples with n . (x - point) <= 0.
+void FrameGeometry::clipToPlane(const Ray& ray, RayWalk& w) const {
+  const double s0 = glm::dot(n_, ray.origin - cut_.point), s1 = glm::dot(n_, ray.direction);
+  if (s1 == 0) {
+    if (s0 > 0) w.last = w.first - 1;
+    return;
+  }
+  const double tp = -s0 / s1;
+  if (s1 > 0) {
+    w.last = std::min(w.last, sampleBehind(tp, w.step) - 1);
+  } else {
+    const int kept = firstSampleAtOrAfter(tp, w.step);
+    w.first = std::max(w.first, kept);
+    if (w.first - 1 < kept) w.previousInside = false;  // the sample before was cut away
+  }
+}
+
+bool FrameGeometry::planeHit(const Ray& ray, const RayWalk& w, GeometryHit& out) const {
+  const double s1 = glm::dot(n_, ray.direction);
+  if (s1 == 0) return false;
+  const double t = glm::dot(n_, cut_.point - ray.origin) / s1;
+  if (!(t > 0)) return false;
+  // textured where the plane crosses the volume's box of voxel centres
+  const glm::vec3 p = w.origin + float(t) * w.direction;
+  const glm::vec3 hi(f_.field.layout().dims - 1);
+  if (!(p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z)) return false;
+  const float opacity = std::clamp(cut_.opacity, 0.0f, 1.0f);
+  if (!(opacity > 0)) return false;
+  out = {float(t), sampleBehind(t, w.step), glm::vec4(0, 0, 0, opacity), kPlaneCode};
+  // only the owner holds the voxels there; the others need the hit only to
+  // stop behind it when it is opaque
+  if (owns(w, out.t)) out.rgba = glm::vec4(planeColour(p, ray.origin + t * ray.direction, out.t) * opacity, opacity);
+  return true;
+}
+
+glm::vec3 FrameGeometry::planeColour(glm::vec3 p, const glm::dvec3& world, float t) const {
+  const RenderField& field = f_.field;
+  const Corners c = cornersAt(field.layout(), p);
+  const float code = field.wide() ? sampleCodes(field.codes16(), c) : sampleCodes(field.codes8(), c);
+  glm::vec3 colour = planeLut_[std::size_t(f_.lutBin(code))];
+  const PlaneContours& k = cut_.contours;
+  if (k.empty()) return colour;
+  const glm::dvec3 rel = world - cut_.point;
+  float value;
+  glm::vec2 gradient;
+  if (!sampleGrid(k, glm::vec2(float(glm::dot(rel, u_)), float(glm::dot(rel, v_))), value, gradient))
+    return colour;
+  // distance to each level in pixels, from the value's slope on the plane;
+  // box-filtered coverage of a line `width` pixels wide
+  const float slope = std::max(glm::length(gradient), 1e-20f), pixel = float(t * pixelAngle_);
+  for (std::size_t i = 0; i < k.levels.size(); ++i) {
+    float distance = std::abs(value - k.levels[i]) / slope / pixel;
+    float coverage = std::clamp(0.5f * k.width + 0.5f - distance, 0.0f, 1.0f);
+    glm::vec3 line = i < k.colors.size() ? k.colors[i] : glm::vec3(1);
+    colour += (line - colour) * coverage;
+  }
+  return colour;
+}
+
+}  // namespace vol2

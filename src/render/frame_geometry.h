@@ -1,0 +1,80 @@
+#pragma once
+// The geometry of one frame as the ray casters use it (paper §5): triangles
+// with their flat-shaded colours and screen bounding boxes, and the cut plane
+// with its colour map. Ray setup intersects a ray with it once, so that the
+// marching loop only merges the hits, by distance, with its samples.
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "render/ray_walk.h"
+#include "vol2/camera.h"
+#include "vol2/geometry.h"
+
+namespace vol2 {
+
+class PreparedFrame;
+
+// One hit of a ray with geometry, composited after the samples in front of
+// sample `k` and before sample k.
+struct GeometryHit {
+  float t;             // world distance from the eye
+  int k;               // the first sample behind it
+  glm::vec4 rgba;      // premultiplied
+  std::uint32_t code;  // surface code, for adaptive sampling
+};
+
+struct RayHits {
+  static constexpr int kMax = 16;  // nearest first; what lies behind more is dropped
+  int count = 0;
+  GeometryHit hit[kMax];
+  const GeometryHit* begin() const { return hit; }
+  const GeometryHit* end() const { return hit + count; }
+};
+
+class FrameGeometry {
+ public:
+  // Surface codes (4 bits, isosurfaces use 1..13): a ray that hits geometry
+  // differs from its neighbour that does not, so adaptive sampling refines
+  // along triangle edges and the cut plane's outline as along isosurfaces.
+  static constexpr std::uint32_t kTriangleCode = 0xF, kPlaneCode = 0xE;
+
+  explicit FrameGeometry(const PreparedFrame& frame);
+
+  std::size_t triangleCount() const { return triangles_.size(); }
+  // Triangles whose screen bounding box meets the pixel rectangle
+  // [x0, x1) x [y0, y1): all that rays cast inside it can hit.
+  std::vector<std::uint32_t> trianglesIn(double x0, double y0, double x1, double y1) const;
+
+  // Ray setup: intersects `ray` (world) with the triangles (`candidates`, or
+  // all when null) and the cut plane; narrows `w` to the kept side of a
+  // clipping plane and to the samples in front of the first opaque hit (in
+  // every slab, whoever owns that hit), and fills `hits` with the hits this
+  // slab composites (those whose point lies in its part along the slab axis).
+  void collect(const Ray& ray, RayWalk& w, const std::vector<std::uint32_t>* candidates,
+               RayHits& hits) const;
+
+ private:
+  struct Triangle {
+    glm::vec3 a, e1, e2;  // world: a, b - a, c - a
+    glm::vec4 rgba;       // flat-shaded, premultiplied
+    glm::vec4 screen;     // bounding box in pixels: x0, y0, x1, y1
+  };
+  void addMesh(const TriangleMesh& mesh);
+  bool owns(const RayWalk& w, float t) const;  // this slab composites a hit at t
+  void add(RayHits& hits, const GeometryHit& h) const;
+  void clipToPlane(const Ray& ray, RayWalk& w) const;
+  bool planeHit(const Ray& ray, const RayWalk& w, GeometryHit& out) const;
+  glm::vec3 planeColour(glm::vec3 indexPoint, const glm::dvec3& worldPoint, float t) const;
+
+  const PreparedFrame& f_;
+  std::vector<Triangle> triangles_;
+  // cut plane (world): unit normal, offset (n . x for x on the plane), axes
+  CutPlane cut_;
+  glm::dvec3 n_{0}, u_{0}, v_{0};
+  std::vector<glm::vec3> planeLut_;  // code bin -> colour
+  double pixelAngle_ = 0;            // world size of a pixel at unit distance
+};
+
+}  // namespace vol2

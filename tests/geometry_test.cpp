@@ -1,0 +1,291 @@
+// Geometry in the volume (R4, R6): triangles composited by the ray casters at
+// their true depth, a cut plane textured with the volume's values or clipping
+// one side of it, the same in every pipeline shape and with adaptive
+// sampling. Truth comes from geometry (analytic hits), the reference
+// integrator and the voxels themselves.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "analytic_volumes.h"
+#include "reference_integrator.h"
+#include "vol2/vol2.h"
+
+namespace vol2 {
+namespace {
+
+TriangleMesh oneTriangle(glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 colour, float opacity) {
+  TriangleMesh m;
+  m.name = "triangle";
+  m.vertices = {a, b, c};
+  m.triangles = {{0, 1, 2}};
+  m.color = colour;
+  m.opacity = opacity;
+  return m;
+}
+
+constexpr double kNone = std::numeric_limits<double>::infinity();
+
+double sphereFrontHit(const ref::PixelRay& r, glm::dvec3 centre, double radius) {
+  glm::dvec3 oc = r.origin - centre;
+  double b = glm::dot(oc, r.direction), c = glm::dot(oc, oc) - radius * radius, disc = b * b - c;
+  if (disc < 0) return kNone;
+  double t = -b - std::sqrt(disc);
+  return t > 0 ? t : kNone;
+}
+
+double triangleHit(const ref::PixelRay& r, const TriangleMesh& m) {
+  RenderOptions o;
+  o.geometry.meshes = {m};
+  o.material.specular = 0;
+  auto hits = ref::triangleHits(o, ref::Lighting(Camera{}, o), r);
+  return hits.empty() ? kNone : hits[0].t;
+}
+
+enum class Shows { Nothing, Triangle, Sphere };
+
+Shows classify(const glm::vec4& px) {
+  if (px.a < 0.5f) return Shows::Nothing;
+  return px.g < 0.3f * px.r ? Shows::Triangle : Shows::Sphere;  // red triangle, white sphere
+}
+
+// An opaque red triangle through an opaque white isosurface sphere: in front
+// of the sphere the triangle shows, behind it the sphere, and the curve where
+// they meet lies where ray-sphere and ray-triangle distances say, within a
+// pixel (a pixel may differ from the analytic class only next to a pixel of
+// its own class). Direct renderer and pipeline with slabs alike.
+TEST(Geometry, OpaqueTriangleHalfwayInsideASphere) {
+  const double radius = 20;
+  Volume v = test::sphereDistance({64, 64, 64}, radius);
+  RenderOptions o;
+  o.mode = "iso";
+  o.width = o.height = 160;
+  o.isos = {{0.0, {1, 1, 1}, 1}};
+  o.material.specular = 0;
+  TriangleMesh tri = oneTriangle({-40, -12, -34}, {38, 14, -18}, {4, -6, 40}, {1, 0, 0}, 1);
+  o.geometry.meshes = {tri};
+  const Camera cam = Camera::fit(v, 25, 15);
+
+  std::vector<Shows> want(std::size_t(o.width) * o.height);
+  int counts[3] = {0, 0, 0};
+  for (int y = 0; y < o.height; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      ref::PixelRay r = ref::imagePointRay(cam, x + 0.5, y + 0.5, o.width, o.height);
+      double ts = sphereFrontHit(r, glm::dvec3(0), radius), tt = triangleHit(r, tri);
+      Shows s = std::isinf(ts) && std::isinf(tt) ? Shows::Nothing : tt < ts ? Shows::Triangle : Shows::Sphere;
+      want[std::size_t(y) * o.width + x] = s;
+      ++counts[int(s)];
+    }
+  // the view must hold all three, and the triangle must cut the sphere
+  ASSERT_GT(counts[int(Shows::Triangle)], 2000);
+  ASSERT_GT(counts[int(Shows::Sphere)], 2000);
+
+  auto check = [&](const Image& img, const std::string& what) {
+    int wrong = 0, triangleInsideSphereDisc = 0;
+    for (int y = 0; y < o.height; ++y)
+      for (int x = 0; x < o.width; ++x) {
+        Shows got = classify(img.at(x, y));
+        ref::PixelRay r = ref::imagePointRay(cam, x + 0.5, y + 0.5, o.width, o.height);
+        if (got == Shows::Triangle && !std::isinf(sphereFrontHit(r, glm::dvec3(0), radius))) ++triangleInsideSphereDisc;
+        if (got == want[std::size_t(y) * o.width + x]) continue;
+        bool near = false;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            int nx = std::clamp(x + dx, 0, o.width - 1), ny = std::clamp(y + dy, 0, o.height - 1);
+            near = near || want[std::size_t(ny) * o.width + nx] == got;
+          }
+        if (!near) ++wrong;
+      }
+    EXPECT_EQ(wrong, 0) << what << ": pixels more than a pixel away from the analytic class";
+    EXPECT_GT(triangleInsideSphereDisc, 100) << what << ": the triangle must show in front of part of the sphere";
+  };
+  check(Renderer(v).render(cam, o), "renderer");
+  Pipeline pipeline(v, {3, 4, 2, Balance::Squares});
+  check(pipeline.render(cam, o).image, "pipeline, 2 slabs");
+}
+
+// A translucent triangle in DVR composites at its depth inside a translucent
+// blob: against the reference integrator (its own ray-triangle test and
+// shading, samples 8 times denser), as the foundation's images are.
+TEST(Geometry, TranslucentTriangleInDvrMatchesTheReference) {
+  Volume v = test::gaussianBlob(48, VoxelType::Float32, 9.0, 1.0);
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = o.height = 96;
+  o.tf.colors = {{0, {0.2f, 0.4f, 1.0f}}, {1, {1.0f, 0.9f, 0.6f}}};
+  o.tf.opacity = {{0.05, 0}, {1, 0.12f}};
+  o.geometry.meshes = {oneTriangle({-30, 4, -25}, {28, -6, -20}, {0, 2, 32}, {0.1f, 1, 0.2f}, 0.45f)};
+  const Camera cam = Camera::fit(v, 30, 20);
+  Image got = Renderer(v).render(cam, o);
+  Image want = ref::render(v, cam, o);
+  EXPECT_GE(psnr(got, want), 40.0);
+  // the triangle matters: without it the images differ far more
+  RenderOptions bare = o;
+  bare.geometry = {};
+  EXPECT_LT(psnr(Renderer(v).render(cam, bare), want), psnr(got, want) - 10);
+}
+
+// The cut plane drawn in place, opaque, over a transparent volume: each
+// pixel's grey is the volume's trilinear value (from the voxels, here) at
+// the point where that pixel's ray meets the plane, through the grey map.
+TEST(Geometry, CutPlaneTextureIsTheTrilinearValueUnderEachPixel) {
+  Volume v = test::sampleFunction({40, 44, 36}, VoxelType::Float32, [](glm::dvec3 p) {
+    return 100 + 60 * std::sin(0.21 * p.x) * std::cos(0.17 * p.y) + 2.0 * p.z;
+  });
+  auto [lo, hi] = v.range();
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = o.height = 120;
+  o.tf.opacity = {{lo, 0}, {hi, 0}};  // the volume itself shows nothing
+  o.tf.colors = {{lo, {1, 1, 1}}, {hi, {1, 1, 1}}};
+  CutPlane& cut = o.geometry.cut;
+  cut.enabled = true;
+  cut.point = {2, -1, 3};
+  cut.normal = {0.3, -0.8, 0.5};
+  const Camera cam = Camera::fit(v, 20, 25);
+  Image img = Renderer(v).render(cam, o);
+
+  const glm::dmat4 toIndex = v.worldToIndex();
+  const glm::dvec3 n = glm::normalize(cut.normal);
+  int checked = 0;
+  double worst = 0;
+  for (int y = 0; y < o.height; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      ref::PixelRay r = ref::imagePointRay(cam, x + 0.5, y + 0.5, o.width, o.height);
+      double t = glm::dot(n, cut.point - r.origin) / glm::dot(n, r.direction);
+      glm::dvec3 p = glm::dvec3(toIndex * glm::dvec4(r.origin + t * r.direction, 1));
+      // well inside the box: a pixel at its edge may be half plane, half not
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) inside = inside && p[a] > 0.5 && p[a] < v.dims[a] - 1.5;
+      if (!inside) continue;
+      glm::ivec3 i = glm::ivec3(p);
+      glm::dvec3 f = p - glm::dvec3(i);
+      double value = 0;
+      for (int c = 0; c < 8; ++c) {
+        glm::ivec3 q = i + glm::ivec3(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+        double w = ((c & 1) ? f.x : 1 - f.x) * ((c & 2) ? f.y : 1 - f.y) * ((c & 4) ? f.z : 1 - f.z);
+        value += w * v.voxels<float>()[v.index(q.x, q.y, q.z)];
+      }
+      double grey = (value - lo) / (hi - lo);
+      worst = std::max(worst, std::abs(double(img.at(x, y).r) - grey));
+      EXPECT_NEAR(img.at(x, y).a, 1.0, 1e-6);
+      ++checked;
+    }
+  EXPECT_GT(checked, 3000);
+  // 16-bit codes and a 4096-entry colour table: within a table step or two
+  EXPECT_LT(worst, 2.5 / 4096 + 1e-4) << "largest difference from the trilinear value";
+}
+
+// Clipping removes exactly one side: with two blobs, one on each side of the
+// plane and apart from it, clipping shows what the volume with the removed
+// side's blob erased shows; the opposite normal keeps the other one.
+TEST(Geometry, ClippingRemovesExactlyOneSide) {
+  auto blobs = [](bool left, bool right) {
+    return test::sampleFunction({48, 40, 40}, VoxelType::Float32, [=](glm::dvec3 p) {
+      // bumps of radius 9 about x = -+13: nothing within 4 of the plane
+      auto g = [&](double cx) {
+        double r2 = ((p.x - cx) * (p.x - cx) + p.y * p.y + p.z * p.z) / 81.0;
+        return r2 < 1 ? (1 - r2) * (1 - r2) : 0.0;
+      };
+      return (left ? g(-13) : 0.0) + (right ? g(13) : 0.0);
+    });
+  };
+  Volume both = blobs(true, true);
+  RenderOptions o;
+  o.mode = "dvr-shaded";
+  o.width = o.height = 100;
+  o.tf.colors = {{0, {1, 0.8f, 0.5f}}, {1, {1, 1, 1}}};
+  o.tf.opacity = {{0.02, 0}, {1, 0.5f}};
+  o.geometry.cut.enabled = true;
+  o.geometry.cut.clip = true;
+  o.geometry.cut.textured = false;
+  o.geometry.cut.point = {0, 0, 0};
+  o.geometry.cut.normal = {1, 0.05, 0};  // removes x > 0 (the right blob)
+  const Camera cam = Camera::fit(both, 10, 30);
+  RenderOptions unclipped = o;
+  unclipped.geometry = {};
+  Image clipped = Renderer(both).render(cam, o);
+  Image leftOnly = Renderer(blobs(true, false)).render(cam, unclipped);
+  Image bothImage = Renderer(both).render(cam, unclipped);
+  EXPECT_LT(ref::maxChannelDifference(clipped, leftOnly), 2.0 / 255);
+  EXPECT_LT(psnr(clipped, bothImage), 30) << "the right blob must be gone";
+  o.geometry.cut.normal = -o.geometry.cut.normal;
+  EXPECT_LT(ref::maxChannelDifference(Renderer(both).render(cam, o), Renderer(blobs(false, true)).render(cam, unclipped)),
+            2.0 / 255);
+}
+
+// Partition invariance with geometry: opaque and translucent triangles, a
+// clipping plane with its textured face, in every slab count, caster count
+// and balance mode, give the image of the renderer alone (the pipeline's
+// bound, 1/255).
+class GeometryPartitionInvariance : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GeometryPartitionInvariance, EveryShapeMakesTheRendererImage) {
+  Volume v = test::sampleFunction({34, 30, 38}, VoxelType::UInt8, [](glm::dvec3 p) {
+    double r = glm::length(p) / 16;
+    return 255 * std::clamp(0.5 + 0.5 * std::cos(6 * r) * std::exp(-1.5 * r) + 0.01 * p.x, 0.0, 1.0);
+  });
+  RenderOptions o;
+  o.mode = GetParam();
+  o.width = 80, o.height = 72;
+  o.tf = TransferFunction::preset(o.mode == "mip" ? "grey" : "default", 0, 255);
+  o.isos = {{140, {1, 0.6f, 0.4f}, 0.5f}, {190, {1, 1, 1}, 1}};
+  o.earlyTermination = false;
+  o.geometry.meshes = {oneTriangle({-20, -3, -22}, {18, 4, -15}, {2, -2, 24}, {0.9f, 0.2f, 0.1f}, 1),
+                       oneTriangle({-25, 8, 10}, {25, -9, 14}, {-3, 5, -25}, {0.2f, 0.9f, 0.3f}, 0.4f)};
+  o.geometry.cut.enabled = true;
+  o.geometry.cut.clip = true;
+  o.geometry.cut.point = {0, 0, 4};
+  o.geometry.cut.normal = {0.2, -0.5, 0.8};
+  o.geometry.cut.opacity = 0.7f;
+  const Camera cam = Camera::fit(v, 30, 35);
+  Image reference = Renderer(v).render(cam, o);
+  for (int slabs : {1, 2, 4})
+    for (int casters : {1, 3})
+      for (Balance balance : {Balance::Rows, Balance::Squares}) {
+        Pipeline pipeline(v, {casters, 3, slabs, balance});
+        Image got = pipeline.render(cam, o).image;
+        EXPECT_LE(ref::maxChannelDifference(got, reference), 1.0 / 255)
+            << o.mode << " slabs " << slabs << " casters " << casters
+            << (balance == Balance::Rows ? " rows" : " squares");
+      }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, GeometryPartitionInvariance, ::testing::Values("dvr", "dvr-shaded", "mip", "iso"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+// Adaptive sampling: a triangle edge inside a square forces refinement as an
+// isosurface edge does, whatever the threshold, so the edge is as sharp as in
+// the full-resolution image; with the surface codes off the coarse lattice
+// alone decides, and squares the edge crosses between coarse samples stay coarse.
+TEST(Geometry, TriangleEdgeTriggersAdaptiveRefinement) {
+  Volume v = Volume::allocate({32, 32, 32}, VoxelType::UInt8);  // empty: only the triangle shows
+  test::centreAt(v, {0, 0, 0});
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = o.height = 128;
+  o.tf = TransferFunction::preset("default", 0, 255);
+  o.material.specular = 0;  // colour within [0, 1]: the threshold of 1 never refines
+  o.geometry.meshes = {oneTriangle({-14, 0, -12}, {15, 0, -9}, {-1, 0, 14}, {1, 1, 1}, 1)};
+  const Camera cam = Camera::fit(v);
+  Pipeline pipeline(v, {2, 2, 1, Balance::Squares});
+  Image full = pipeline.render(cam, o, 1).image;
+  FrameRequest adaptive;
+  adaptive.adaptive = "full";
+  adaptive.adaptiveFrom = 16;
+  adaptive.threshold = 1;  // values alone never refine
+  FrameResult withCodes = pipeline.render(cam, o, adaptive);
+  adaptive.surfaceCodes = false;
+  FrameResult withoutCodes = pipeline.render(cam, o, adaptive);
+  EXPECT_GT(withCodes.stats.render.rays, 2 * withoutCodes.stats.render.rays);
+  EXPECT_GT(psnr(withCodes.image, full), psnr(withoutCodes.image, full) + 6);
+  EXPECT_GT(psnr(withCodes.image, full), 30.0);
+}
+
+}  // namespace
+}  // namespace vol2
