@@ -94,9 +94,14 @@ function meanChange(a, b, inside) {
 test('a mesh loaded from a file shows where it projects, in its colour, and goes when removed', async () => {
   const before = await convergedImage();
   const camera = (await page.evaluate(() => window.vol2Viewer.last.camera));
-  // a square facing the camera through the focal point, 24 mm across
-  const { right, up } = axes(camera);
-  const corner = (u, v) => camera.focal_point.map((c, i) => c + 12 * (u * right[i] + v * up[i]));
+  // a square facing the camera, 24 mm across, in front of the volume (so that
+  // nothing of the volume dims it)
+  const { forward, right, up } = axes(camera);
+  const radius = await page.evaluate(() => window.vol2Viewer.info.bounds.radius);
+  const distance = Math.hypot(...sub(camera.focal_point, camera.position));
+  assert.ok(distance > radius + 10, `the camera is outside the volume's bounding sphere (${distance})`);
+  const centre = camera.focal_point.map((c, i) => c - (radius + 5) * forward[i]);
+  const corner = (u, v) => centre.map((c, i) => c + 12 * (u * right[i] + v * up[i]));
   const corners = [corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1)];
   const obj = corners.map((p) => `v ${p.join(' ')}`).join('\n') + '\nf 1 2 3\nf 1 3 4\n';
   await page.fill('#mesh-color', '#ff0000');
@@ -193,6 +198,7 @@ test('the cut plane clips, moves with its slider and with a ctrl-drag, coarse wh
   assert.ok(Math.abs(turned[2]) < 1e-6 && Math.abs(Math.hypot(...turned) - 1) < 1e-6, `normal ${turned}`);
   await waitForConverged(page, v);
   const turnedImage = await pixels();
+  await shot('cut-turned');
   assert.ok(meanDifference(slid, turnedImage) > 1, 'turning the plane changes the image');
 
   // a ctrl-drag moves the plane, not the camera
@@ -205,7 +211,7 @@ test('the cut plane clips, moves with its slider and with a ctrl-drag, coarse wh
   await page.keyboard.down('Control');
   await page.mouse.move(x, y);
   await page.mouse.down();
-  for (let i = 1; i <= 10; ++i) await page.mouse.move(x + 8 * i, y - 3 * i);
+  for (let i = 1; i <= 10; ++i) await page.mouse.move(x - 4 * i, y + 2 * i);
   await page.mouse.up();
   await page.keyboard.up('Control');
   await page.waitForFunction((v) => window.vol2Viewer.version > v, since, { timeout: 10000 });
@@ -227,6 +233,6 @@ test('the cut plane clips, moves with its slider and with a ctrl-drag, coarse wh
   // slice in place instead of clipping
   v = await changeControl(page, () => page.selectOption('#cut-mode', 'slice'));
   await waitForConverged(page, v);
-  assert.ok(meanDifference(dragged, await pixels()) > 1, 'a slice in place differs from a clip');
   await shot('cut-slice');
+  assert.ok(meanDifference(dragged, await pixels()) > 1, 'a slice in place differs from a clip');
 });
