@@ -24,6 +24,7 @@ find_package(EXPAT REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(ITK REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIOMeta ITKIOVTK ITKIOGDCM)
+find_package(assimp REQUIRED)  # triangle meshes: OBJ, PLY, STL
 find_package(Boost 1.74 REQUIRED)  # Beast and Asio, header-only
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
@@ -44,7 +45,7 @@ target_include_directories(vol2
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${NIFTI_INCLUDE_DIR})
 target_link_libraries(vol2 PUBLIC glm::glm Threads::Threads
   PRIVATE MPI::MPI_CXX PNG::PNG ZLIB::ZLIB EXPAT::EXPAT nlohmann_json::nlohmann_json ${ITK_LIBRARIES} ${NIFTI_IO_LIBRARY}
-          Boost::headers PkgConfig::TURBOJPEG)
+          Boost::headers PkgConfig::TURBOJPEG assimp::assimp)
 # ITK's include directories only where ITK is used, to keep other files quick to compile.
 target_include_directories(vol2 SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_options(vol2 PRIVATE -Wall -Wextra -O3 -march=x86-64-v2)

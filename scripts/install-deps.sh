@@ -6,6 +6,7 @@ packages=(
   libgtest-dev
   libglm-dev nlohmann-json3-dev libpng-dev zlib1g-dev libexpat1-dev
   libinsighttoolkit5-dev      # NRRD, MetaImage, VTK legacy, DICOM (through GDCM); brings niftilib
+  libassimp-dev                    # triangle meshes (OBJ, PLY, STL)
   libturbojpeg0-dev libboost-dev   # the viewer: JPEG frames, HTTP/WebSocket (Beast)
   libopenmpi-dev openmpi-bin       # the distributed pipeline (mpirun -np N vol2 ...)
   chromium nodejs npm              # the viewer's browser test (playwright-core drives this chromium)

@@ -177,6 +177,52 @@ TEST(Geometry, CutPlaneTextureIsTheTrilinearValueUnderEachPixel) {
   EXPECT_LT(worst, 2.5 / 4096 + 1e-4) << "largest difference from the trilinear value";
 }
 
+// Isocontours of a second volume on the plane: a ramp along x (a "dose" on
+// its own grid, coarser and shifted) crossing level L draws a line where the
+// plane point has x = L, about `width` pixels wide, and nowhere else.
+TEST(Geometry, ContoursOfASecondVolumeLieWhereItCrossesTheLevel) {
+  Volume v = test::sampleFunction({40, 40, 40}, VoxelType::UInt8, [](glm::dvec3) { return 100.0; });
+  Volume dose = test::sampleFunction({15, 16, 14}, VoxelType::Float32, [](glm::dvec3 p) { return p.x; },
+                                     {3, 3, 3}, glm::dmat3(1.0), {1, -2, 0.5});
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = o.height = 128;
+  o.tf.opacity = {{0, 0}, {255, 0}};
+  CutPlane& cut = o.geometry.cut;
+  cut.enabled = true;
+  cut.point = {0, 0, 0};
+  cut.normal = {0.2, -1, 0.3};
+  cut.colormap.colors = {{0, {0, 0, 0}}, {255, {0, 0, 0}}};  // black plane
+  cut.contours = sampleContours(dose, cut, v, {-6.0f, 7.0f});
+  cut.contours.colors = {{1, 1, 1}, {1, 1, 1}};
+  cut.contours.width = 2;
+  const Camera cam = Camera::fit(v, 10, 20);
+  Image img = Renderer(v).render(cam, o);
+  int onLine = 0, lit = 0, strayLit = 0;
+  double litOnLine = 0;
+  const double pixel = 2 * std::tan(glm::radians(cam.viewAngle / 2)) / o.height;
+  for (int y = 0; y < o.height; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      ref::PixelRay r = ref::imagePointRay(cam, x + 0.5, y + 0.5, o.width, o.height);
+      glm::dvec3 n = glm::normalize(cut.normal);
+      double t = glm::dot(n, cut.point - r.origin) / glm::dot(n, r.direction);
+      glm::dvec3 p = r.origin + t * r.direction;
+      if (glm::any(glm::greaterThan(glm::abs(p), glm::dvec3(18)))) continue;  // well inside both volumes
+      // distance to the nearest level in pixels, along the plane's x slope
+      glm::dvec3 xOnPlane = glm::dvec3(1, 0, 0) - n.x * n;
+      double slope = glm::length(xOnPlane);
+      double d = std::min(std::abs(p.x + 6), std::abs(p.x - 7)) / slope / (t * pixel);
+      float g = img.at(x, y).g;
+      if (g > 0.5f) ++lit;
+      if (d < 0.5) ++onLine, litOnLine += g;
+      if (d > 2.5 && g > 0.02f) ++strayLit;
+    }
+  EXPECT_GT(onLine, 60);
+  EXPECT_GT(litOnLine / onLine, 0.8) << "pixels on the contour are drawn";
+  EXPECT_EQ(strayLit, 0) << "nothing is drawn away from the contours";
+  EXPECT_GT(lit, onLine);  // two pixels wide
+}
+
 // Clipping removes exactly one side: with two blobs, one on each side of the
 // plane and apart from it, clipping shows what the volume with the removed
 // side's blob erased shows; the opposite normal keeps the other one.

@@ -87,6 +87,13 @@ struct Geometry {
   template <class A> void fields(A& a) { a(meshes, lines, cut); }
 };
 
+// Isocontours of `field` (a second volume, e.g. a dose) at `levels`, for the
+// cut plane: its values sampled trilinearly on a grid over the part of the
+// plane inside `extent`'s box (the rendered volume), about one point per
+// voxel of `field` and at most 1024 per side; NaN outside `field`.
+PlaneContours sampleContours(const Volume& field, const CutPlane& plane, const Volume& extent,
+                             std::vector<float> levels);
+
 // The outline (12 edges) of a volume's box of voxel centres, as placed in the
 // world (an oblique volume gives an oblique box): `vol2 --box`.
 LineSet volumeOutline(const Volume& volume);

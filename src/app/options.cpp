@@ -75,7 +75,7 @@ Light parseLight(const std::string& s) {
   return l;
 }
 
-glm::vec3 parseColour(const std::string& s) {
+glm::vec3 parseColour(const std::string& s, const std::string& opt = "--iso") {
   static const std::pair<const char*, glm::vec3> named[] = {
       {"white", {1, 1, 1}},       {"bone", {0.95f, 0.92f, 0.84f}}, {"skin", {0.9f, 0.7f, 0.6f}},
       {"red", {0.9f, 0.15f, 0.1f}}, {"green", {0.2f, 0.8f, 0.3f}}, {"blue", {0.2f, 0.4f, 0.95f}},
@@ -85,7 +85,7 @@ glm::vec3 parseColour(const std::string& s) {
   unsigned r, g, b;
   if (s.size() == 7 && s[0] == '#' && std::sscanf(s.c_str() + 1, "%2x%2x%2x", &r, &g, &b) == 3)
     return glm::vec3(r, g, b) / 255.0f;
-  throw InputError("--iso", "unknown colour '" + s + "' (a name such as bone, skin, red, or #rrggbb)");
+  throw InputError(opt, "unknown colour '" + s + "' (a name such as bone, skin, red, or #rrggbb)");
 }
 
 std::uint8_t parseBypass(const std::string& list) {
@@ -114,6 +114,9 @@ folder, or shepp-logan[:N] (generated); without FILE the generated 256^3 head ph
 options:
   --mode iso|dvr|dvr-shaded|mip   --iso V[:colour[:opacity]][,V...]   --tf PRESET|FILE|'v:r,g,b,a;...'
   --size WxH   --azimuth D --elevation D --zoom F   --view CAM.json   --write-view CAM.json
+  --mesh FILE[:colour[:opacity]] (.obj .ply .stl, repeatable)
+  --cut-plane px,py,pz,nx,ny,nz[:slice|clip|cap[:opacity]] (world; clip removes the normal's side,
+    cap clips and draws the cut face)  --cut-tf PRESET|FILE   --contours FILE:V1,V2,... (on the plane)
   --light x,y,z[:intensity] (camera space, repeatable)   --step VOXELS   --threads N
   --no-precomputed-normals --no-empty-skip --no-early-termination   --stats STATS.json
   --raw-dims X,Y,Z --raw-type uint8|int16|uint16|float32 --raw-spacing X,Y,Z [--raw-big-endian]
@@ -148,6 +151,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
     else if (o == "--mode") cl.render.mode = a.value(o), cl.modeGiven = true;
     else if (o == "--iso") cl.isoSpecs = split(a.value(o), ',');
     else if (o == "--tf") cl.tf = a.value(o);
+    else if (o == "--mesh") cl.meshSpecs.push_back(a.value(o));
+    else if (o == "--cut-plane") cl.cutPlaneSpec = a.value(o);
+    else if (o == "--cut-tf") cl.cutTf = a.value(o);
+    else if (o == "--contours") cl.contoursSpec = a.value(o);
     else if (o == "--size") {
       std::string s = a.value(o);
       int w = 0, h = 0;
@@ -308,7 +315,73 @@ RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std
     }
     o.isos.push_back(s);
   }
+  o.geometry = geometryFor(cl, v);
   return o;
+}
+
+namespace {
+
+TriangleMesh meshFor(const std::string& spec) {
+  auto parts = split(spec, ':');
+  if (parts.empty() || parts.size() > 3 || parts[0].empty()) throw InputError("--mesh", "bad item '" + spec + "'");
+  std::size_t dropped = 0;
+  TriangleMesh m = readMesh(parts[0], &dropped);
+  if (dropped)
+    std::fprintf(stderr, "vol2: %s: warning: %zu degenerate triangles ignored\n", parts[0].c_str(), dropped);
+  if (parts.size() > 1) m.color = parseColour(parts[1], "--mesh");
+  if (parts.size() > 2) {
+    double a = Args::parseNumber("--mesh", parts[2]);
+    if (!(a >= 0 && a <= 1)) throw InputError("--mesh", "opacity must be in 0..1");
+    m.opacity = float(a);
+  }
+  return m;
+}
+
+CutPlane cutPlaneFor(const CommandLine& cl, const Volume& v) {
+  CutPlane c;
+  auto parts = split(cl.cutPlaneSpec, ':');
+  auto numbers = parts.empty() ? std::vector<std::string>{} : split(parts[0], ',');
+  if (parts.empty() || parts.size() > 3 || numbers.size() != 6)
+    throw InputError("--cut-plane", "expected px,py,pz,nx,ny,nz[:slice|clip|cap[:opacity]], got '" +
+                                        cl.cutPlaneSpec + "'");
+  double x[6];
+  for (int i = 0; i < 6; ++i) x[i] = Args::parseNumber("--cut-plane", numbers[std::size_t(i)]);
+  c.enabled = true;
+  c.point = {x[0], x[1], x[2]};
+  c.normal = {x[3], x[4], x[5]};
+  if (!(glm::length(c.normal) > 0)) throw InputError("--cut-plane", "the normal must not be zero");
+  const std::string use = parts.size() > 1 ? parts[1] : "slice";
+  if (use == "clip") c.clip = true, c.textured = false;
+  else if (use == "cap") c.clip = true;
+  else if (use != "slice") throw InputError("--cut-plane", "expected slice, clip or cap, got '" + use + "'");
+  if (parts.size() > 2) {
+    double a = Args::parseNumber("--cut-plane", parts[2]);
+    if (!(a >= 0 && a <= 1)) throw InputError("--cut-plane", "opacity must be in 0..1");
+    c.opacity = float(a);
+  }
+  auto [lo, hi] = v.range();
+  if (!cl.cutTf.empty()) c.colormap = TransferFunction::load(cl.cutTf, lo, hi);
+  if (!cl.contoursSpec.empty()) {
+    auto at = cl.contoursSpec.rfind(':');
+    if (at == std::string::npos || at == 0 || at + 1 == cl.contoursSpec.size())
+      throw InputError("--contours", "expected FILE:V1,V2,..., got '" + cl.contoursSpec + "'");
+    std::vector<float> levels;
+    for (const std::string& l : split(cl.contoursSpec.substr(at + 1), ','))
+      levels.push_back(float(Args::parseNumber("--contours", l)));
+    c.contours = sampleContours(readVolume(cl.contoursSpec.substr(0, at)), c, v, levels);
+  }
+  return c;
+}
+
+}  // namespace
+
+Geometry geometryFor(const CommandLine& cl, const Volume& v) {
+  Geometry g;
+  for (const std::string& spec : cl.meshSpecs) g.meshes.push_back(meshFor(spec));
+  if (!cl.cutPlaneSpec.empty()) g.cut = cutPlaneFor(cl, v);
+  else if (!cl.cutTf.empty() || !cl.contoursSpec.empty())
+    throw InputError(cl.cutTf.empty() ? "--contours" : "--cut-tf", "needs --cut-plane");
+  return g;
 }
 
 Camera cameraFor(const CommandLine& cl, const Volume& v) {

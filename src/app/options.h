@@ -21,6 +21,10 @@ struct CommandLine {
   std::string statsFile, viewFile, writeViewFile;
   std::string tf;                     // preset, file or inline spec
   std::vector<std::string> isoSpecs;  // V[:colour[:opacity]]
+  // geometry: --mesh FILE[:colour[:opacity]] (repeatable), --cut-plane
+  // px,py,pz,nx,ny,nz[:slice|clip|cap[:opacity]], --cut-tf, --contours FILE:L1,L2,...
+  std::vector<std::string> meshSpecs;
+  std::string cutPlaneSpec, cutTf, contoursSpec;
   double azimuth = 0, elevation = 0, zoom = 1;
   bool json = false;
   int frames = 10;                    // bench
@@ -70,5 +74,7 @@ Volume loadInput(const CommandLine& cl, const InputPart& part = {});
 // Settings that depend on the volume: value range for presets and iso values.
 RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode);
 Camera cameraFor(const CommandLine& cl, const Volume& v);
+// The reference geometry it names (meshes read, contours sampled on the plane).
+Geometry geometryFor(const CommandLine& cl, const Volume& v);
 
 }  // namespace vol2::app
