@@ -1,6 +1,6 @@
 #pragma once
 // A mesh sent by a page ("load-mesh"): the file's bytes in base64, its name
-// (whose extension picks OBJ, PLY or STL), and optionally its colour and
+// (whose extension picks OBJ, PLY or STL: the reader says which it takes), and optionally its colour and
 // opacity. Checked against the server's limits before anything is parsed.
 #include <cstddef>
 #include <string>
