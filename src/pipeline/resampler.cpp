@@ -1,11 +1,13 @@
 // The resampler (the paper's splat processors): assembles the compositors'
 // bands into the sample grid and reconstructs the display-resolution image
 // with the frame's kernel (reconstruction.h); depth takes the nearest sample.
+// The frame's lines are drawn into the display image afterwards (paper Fig. 3).
 #include <chrono>
 
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/reconstruction.h"
+#include "render/line_drawing.h"
 
 namespace vol2 {
 
@@ -68,6 +70,7 @@ class Resampler {
           out.depth[std::size_t(y) * w + x] = depth_[std::size_t(sy) * cols + sx];
         }
       }
+      drawLines(out.rgba, out.depth, w, h, spec_.camera, spec_.options.geometry.lines);
     }
     out.compositeSeconds = compositeSeconds_;
     out.resampleSeconds = std::chrono::duration<double>(Clock::now() - t0).count();

@@ -9,6 +9,7 @@
 
 #include "core/parallel_for.h"
 #include "render/core_function.h"
+#include "render/line_drawing.h"
 #include "render/prepared_frame.h"
 #include "render/render_field.h"
 
@@ -126,6 +127,7 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
         img.depth[i] = s.depth;
       }
   });
+  drawLines(img, camera, options.geometry.lines);  // as the resampler does
   if (stats) {
     *stats = RenderStats{};
     for (auto& s : perThread) *stats += s;
