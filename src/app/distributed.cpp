@@ -85,6 +85,7 @@ int runDistributed(const CommandLine& given) {
     } else if (world.rank() != 0 && cl.command != "info") {
       part = loadInput(cl);
     }
+    if (world.rank() == 0) readGeometryFiles(cl);  // --lines: rank 0 owns the resampler
   } catch (const InputError& e) {
     problem = e.what();
   } catch (const std::bad_alloc&) {

@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
   }
   try {
     CommandLine cl = parseCommandLine(argc, argv);
-    return vol2::mpi::launched() ? runDistributed(cl) : runCommand(cl);
+    if (vol2::mpi::launched()) return runDistributed(cl);
+    readGeometryFiles(cl);
+    return runCommand(cl);
   } catch (const vol2::InputError& e) {
     std::cerr << "vol2: " << e.what() << "\n";
     return 2;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "vol2/error.h"
@@ -88,6 +89,33 @@ glm::vec3 parseColour(const std::string& s) {
   throw InputError("--iso", "unknown colour '" + s + "' (a name such as bone, skin, red, or #rrggbb)");
 }
 
+// --lines FILE[:colour[:width]]
+struct LineSpec {
+  std::string path;
+  std::optional<glm::vec3> color;
+  std::optional<float> width;
+};
+
+LineSpec lineSpec(const std::string& spec) {
+  auto parts = split(spec, ':');
+  if (parts.empty() || parts[0].empty() || parts.size() > 3)
+    throw InputError("--lines", "expected FILE[:colour[:width]], got '" + spec + "'");
+  LineSpec s{parts[0], {}, {}};
+  if (parts.size() > 1 && !parts[1].empty()) {
+    try {
+      s.color = parseColour(parts[1]);
+    } catch (const InputError& e) {
+      throw InputError("--lines", e.reason());
+    }
+  }
+  if (parts.size() > 2) {
+    double w = Args::parseNumber("--lines", parts[2]);
+    if (!(w > 0 && w <= 64)) throw InputError("--lines", "width must be between 0 and 64 pixels, got '" + parts[2] + "'");
+    s.width = float(w);
+  }
+  return s;
+}
+
 std::uint8_t parseBypass(const std::string& list) {
   std::uint8_t bits = 0;
   for (const std::string& stage : split(list, ',')) {
@@ -113,6 +141,7 @@ FILE is a volume file (.nrrd .nhdr .nii .nii.gz .mhd .mha .vtk .vti .slc .raw), 
 folder, or shepp-logan[:N] (generated); without FILE the generated 256^3 head phantom.
 options:
   --mode iso|dvr|dvr-shaded|mip   --iso V[:colour[:opacity]][,V...]   --tf PRESET|FILE|'v:r,g,b,a;...'
+  --lines FILE[:colour[:width]] (polylines or OBJ 'l'; repeatable)   --box (the volume's outline)
   --size WxH   --azimuth D --elevation D --zoom F   --view CAM.json   --write-view CAM.json
   --light x,y,z[:intensity] (camera space, repeatable)   --step VOXELS   --threads N
   --no-precomputed-normals --no-empty-skip --no-early-termination   --stats STATS.json
@@ -148,6 +177,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     else if (o == "--mode") cl.render.mode = a.value(o), cl.modeGiven = true;
     else if (o == "--iso") cl.isoSpecs = split(a.value(o), ',');
     else if (o == "--tf") cl.tf = a.value(o);
+    else if (o == "--lines") cl.lineSpecs.push_back(a.value(o));
+    else if (o == "--box") cl.box = true;
     else if (o == "--size") {
       std::string s = a.value(o);
       int w = 0, h = 0;
@@ -254,7 +285,19 @@ CommandLine parseCommandLine(int argc, char** argv) {
   if (!lights.empty()) cl.render.lights = lights;
   if (cl.raw && cl.raw->dims.x == 0) throw InputError("--raw-dims", "is needed for a raw file");
   if (cl.command == "render" && cl.output.empty()) throw InputError("render", "needs -o OUT.png");
+  for (const std::string& spec : cl.lineSpecs) lineSpec(spec);  // refuse a bad colour or width now
   return cl;
+}
+
+void readGeometryFiles(CommandLine& cl) {
+  for (const std::string& spec : cl.lineSpecs) {
+    LineSpec s = lineSpec(spec);
+    LineSet set = readLines(s.path);
+    if (s.color) set.color = *s.color;
+    if (s.width) set.width = *s.width;
+    cl.render.geometry.lines.push_back(std::move(set));
+  }
+  cl.lineSpecs.clear();
 }
 
 Volume loadInput(const CommandLine& cl, const InputPart& part) {
@@ -308,6 +351,7 @@ RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std
     }
     o.isos.push_back(s);
   }
+  if (cl.box) o.geometry.lines.push_back(volumeOutline(v));
   return o;
 }
 

@@ -21,6 +21,8 @@ struct CommandLine {
   std::string statsFile, viewFile, writeViewFile;
   std::string tf;                     // preset, file or inline spec
   std::vector<std::string> isoSpecs;  // V[:colour[:opacity]]
+  std::vector<std::string> lineSpecs; // --lines FILE[:colour[:width]], read by readGeometryFiles
+  bool box = false;                   // --box: the volume's outline as lines
   double azimuth = 0, elevation = 0, zoom = 1;
   bool json = false;
   int frames = 10;                    // bench
@@ -67,6 +69,10 @@ struct InputPart {
 // The volume named on the command line (or the generated default); the
 // preloaded one when set.
 Volume loadInput(const CommandLine& cl, const InputPart& part = {});
+// Reads the files of --lines into cl.render.geometry.lines (and forgets the
+// specs, so that a second call reads nothing): after parsing, where the input
+// is read (under MPI with the other ranks' input, so that all agree on failure).
+void readGeometryFiles(CommandLine& cl);
 // Settings that depend on the volume: value range for presets and iso values.
 RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode);
 Camera cameraFor(const CommandLine& cl, const Volume& v);
