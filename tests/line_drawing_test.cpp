@@ -63,11 +63,23 @@ RenderOptions isoSphereOptions(int size) {
   return o;
 }
 
-TEST(Lines, HiddenBehindAnOpaqueSphereAndShownInEmptySpace) {
+// The sphere as an opaque isosurface, and in direct rendering as a solid
+// whose opacity reaches 0.5 within half a unit of its surface.
+RenderOptions opaqueSphereOptions(const std::string& mode, int size) {
+  RenderOptions o = isoSphereOptions(size);
+  o.mode = mode;
+  o.tf.colors = {{-1, {1, 1, 1}}, {1, {1, 1, 1}}};
+  o.tf.opacity = {{-0.1, 0}, {0, 0}, {0.25, 1}, {20, 1}};
+  return o;
+}
+
+class LinesBehindASphere : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(LinesBehindASphere, HiddenWhereTheSphereIsInFrontAndShownInEmptySpace) {
   const double R = 12;
   Volume v = test::sphereDistance({48, 48, 48}, R);
   Camera cam = Camera::fit(v);
-  RenderOptions o = isoSphereOptions(160);
+  RenderOptions o = opaqueSphereOptions(GetParam(), 160);
   Renderer renderer(v);
   const Image plain = renderer.render(cam, o);
   // behind the sphere (y = 16) and in front of it (y = -16), both crossing it on screen
@@ -113,6 +125,14 @@ TEST(Lines, HiddenBehindAnOpaqueSphereAndShownInEmptySpace) {
   EXPECT_GT(shown, 60);
   EXPECT_GT(overSphere, 100);
 }
+
+INSTANTIATE_TEST_SUITE_P(Modes, LinesBehindASphere, ::testing::Values("iso", "dvr", "dvr-shaded"),
+                         [](const auto& info) {
+                           std::string name = info.param;
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
 
 TEST(Lines, CoverageIsAntialiasedAndSumsToTheWidth) {
   const Camera cam = lookingAlongY({0, -10, 0});
