@@ -5,6 +5,7 @@
 // at the eye, and the same through the pipeline as from the renderer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -300,6 +301,26 @@ TEST(Lines, ThePipelineDrawsTheSameLinesAsTheRenderer) {
     }
     EXPECT_LE(worst, 1e-6f);
   }
+  // with a sample every 4 pixels the lines are still drawn at display
+  // resolution: the same as above wherever the volume is empty nearby
+  Pipeline pipeline(v, PipelineShape{});
+  const Image coarse = pipeline.render(cam, o, 4).image;
+  int compared = 0, lit = 0, differ = 0;
+  for (int y = 0; y < o.height; ++y)
+    for (int x = 0; x < o.width; ++x) {
+      bool empty = true;
+      for (int dy = -8; dy <= 8 && empty; ++dy)
+        for (int dx = -8; dx <= 8 && empty; ++dx) {
+          int nx = std::clamp(x + dx, 0, o.width - 1), ny = std::clamp(y + dy, 0, o.height - 1);
+          empty = plain.at(nx, ny).a == 0;
+        }
+      if (!empty) continue;
+      ++compared;
+      lit += direct.at(x, y).a > 0;
+      differ += glm::any(glm::greaterThan(glm::abs(coarse.at(x, y) - direct.at(x, y)), glm::vec4(1e-6f)));
+    }
+  EXPECT_GT(lit, 200) << "of " << compared << " pixels away from the sphere";
+  EXPECT_EQ(differ, 0);
 }
 
 }  // namespace
