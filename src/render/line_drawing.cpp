@@ -104,8 +104,9 @@ class LineRaster {
         // pixel centres within `reach` of the line's axis on this row
         double e0 = (-reach - normal.y * yc) / normal.x, e1 = (reach - normal.y * yc) / normal.x;
         if (e0 > e1) std::swap(e0, e1);
-        xa = std::max(xa, int(std::ceil(p0.x + e0 - 0.5)));
-        xb = std::min(xb, int(std::floor(p0.x + e1 - 0.5)));
+        // (clamped as doubles: a nearly horizontal line puts them far out)
+        xa = int(std::clamp(std::ceil(p0.x + e0 - 0.5), double(x0), double(x1) + 1));
+        xb = int(std::clamp(std::floor(p0.x + e1 - 0.5), double(x0) - 1, double(x1)));
       }
       for (int x = xa; x <= xb; ++x) {
         const glm::dvec2 c(x + 0.5 - p0.x, yc);
