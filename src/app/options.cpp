@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "vol2/error.h"
@@ -88,6 +89,33 @@ glm::vec3 parseColour(const std::string& s, const std::string& opt = "--iso") {
   throw InputError(opt, "unknown colour '" + s + "' (a name such as bone, skin, red, or #rrggbb)");
 }
 
+// --lines FILE[:colour[:width]]
+struct LineSpec {
+  std::string path;
+  std::optional<glm::vec3> color;
+  std::optional<float> width;
+};
+
+LineSpec lineSpec(const std::string& spec) {
+  auto parts = split(spec, ':');
+  if (parts.empty() || parts[0].empty() || parts.size() > 3)
+    throw InputError("--lines", "expected FILE[:colour[:width]], got '" + spec + "'");
+  LineSpec s{parts[0], {}, {}};
+  if (parts.size() > 1 && !parts[1].empty()) {
+    try {
+      s.color = parseColour(parts[1]);
+    } catch (const InputError& e) {
+      throw InputError("--lines", e.reason());
+    }
+  }
+  if (parts.size() > 2) {
+    double w = Args::parseNumber("--lines", parts[2]);
+    if (!(w > 0 && w <= 64)) throw InputError("--lines", "width must be between 0 and 64 pixels, got '" + parts[2] + "'");
+    s.width = float(w);
+  }
+  return s;
+}
+
 std::uint8_t parseBypass(const std::string& list) {
   std::uint8_t bits = 0;
   for (const std::string& stage : split(list, ',')) {
@@ -113,6 +141,7 @@ FILE is a volume file (.nrrd .nhdr .nii .nii.gz .mhd .mha .vtk .vti .slc .raw), 
 folder, or shepp-logan[:N] (generated); without FILE the generated 256^3 head phantom.
 options:
   --mode iso|dvr|dvr-shaded|mip   --iso V[:colour[:opacity]][,V...]   --tf PRESET|FILE|'v:r,g,b,a;...'
+  --lines FILE[:colour[:width]] (polylines or OBJ 'l'; repeatable)   --box (the volume's outline)
   --size WxH   --azimuth D --elevation D --zoom F   --view CAM.json   --write-view CAM.json
   --mesh FILE[:colour[:opacity]] (.obj .ply .stl, repeatable)
   --cut-plane px,py,pz,nx,ny,nz[:slice|clip|cap[:opacity]] (world; clip removes the normal's side,
@@ -155,6 +184,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     else if (o == "--cut-plane") cl.cutPlaneSpec = a.value(o);
     else if (o == "--cut-tf") cl.cutTf = a.value(o);
     else if (o == "--contours") cl.contoursSpec = a.value(o);
+    else if (o == "--lines") cl.lineSpecs.push_back(a.value(o));
+    else if (o == "--box") cl.box = true;
     else if (o == "--size") {
       std::string s = a.value(o);
       int w = 0, h = 0;
@@ -261,62 +292,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
   if (!lights.empty()) cl.render.lights = lights;
   if (cl.raw && cl.raw->dims.x == 0) throw InputError("--raw-dims", "is needed for a raw file");
   if (cl.command == "render" && cl.output.empty()) throw InputError("render", "needs -o OUT.png");
+  for (const std::string& spec : cl.lineSpecs) lineSpec(spec);  // refuse a bad colour or width now
   return cl;
-}
-
-Volume loadInput(const CommandLine& cl, const InputPart& part) {
-  if (cl.preloaded) return *cl.preloaded;
-  std::string in = cl.input.empty() ? "shepp-logan" : cl.input;
-  using Kind = InputPart::Kind;
-  if (in.rfind("shepp-logan", 0) == 0) {
-    int n = 256;
-    if (in.size() > 11) {
-      if (in[11] != ':') throw InputError(in, "write shepp-logan or shepp-logan:N");
-      double d = Args::parseNumber(in, in.substr(12));
-      if (d < 8 || d > 1024 || d != std::floor(d))
-        throw InputError(in, "phantom size must be a whole number from 8 to 1024");
-      n = int(d);
-    }
-    if (part.kind == Kind::Header) return sheppLoganPhantomHeader(n);
-    if (part.kind == Kind::Slices) return sheppLoganPhantomSlices(n, part.zFirst, part.zLast);
-    return sheppLoganPhantom(n);
-  }
-  ReadOptions ro;
-  ro.raw = cl.raw;
-  if (part.kind == Kind::Header) return readVolumeHeader(in, ro);
-  if (part.kind == Kind::Slices) return readVolumeSlices(in, part.zFirst, part.zLast, ro);
-  return readVolume(in, ro);
-}
-
-RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode) {
-  RenderOptions o = cl.render;
-  o.mode = mode;
-  auto [lo, hi] = v.range();
-  std::string tf = cl.tf.empty() ? (mode == "mip" ? "grey" : "default") : cl.tf;
-  o.tf = TransferFunction::load(tf, lo, hi);
-  o.isos.clear();
-  static const glm::vec3 palette[] = {{0.9f, 0.7f, 0.6f}, {0.9f, 0.15f, 0.1f}, {0.95f, 0.85f, 0.2f},
-                                      {0.2f, 0.4f, 0.95f}, {0.2f, 0.8f, 0.3f}};
-  std::vector<std::string> specs = cl.isoSpecs;
-  if (specs.empty()) specs.push_back(std::to_string(lo + 0.5 * (hi - lo)));
-  for (std::size_t i = 0; i < specs.size(); ++i) {
-    auto parts = split(specs[i], ':');
-    if (parts.empty() || parts.size() > 3) throw InputError("--iso", "bad item '" + specs[i] + "'");
-    IsoSurface s;
-    s.value = Args::parseNumber("--iso", parts[0]);
-    bool last = i + 1 == specs.size();
-    // outer surfaces translucent by default so that the inner ones show through
-    s.color = last && specs.size() > 1 ? glm::vec3(0.95f, 0.92f, 0.84f) : palette[i % 5];
-    s.opacity = last ? 1.0f : 0.35f;
-    if (parts.size() > 1) s.color = parseColour(parts[1]);
-    if (parts.size() > 2) {
-      s.opacity = float(Args::parseNumber("--iso", parts[2]));
-      if (s.opacity < 0 || s.opacity > 1) throw InputError("--iso", "opacity must be in 0..1");
-    }
-    o.isos.push_back(s);
-  }
-  o.geometry = geometryFor(cl, v);
-  return o;
 }
 
 namespace {
@@ -375,14 +352,77 @@ CutPlane cutPlaneFor(const CommandLine& cl, const Volume& v) {
 
 }  // namespace
 
-Geometry geometryFor(const CommandLine& cl, const Volume& v) {
-  Geometry g;
-  for (const std::string& spec : cl.meshSpecs) g.meshes.push_back(meshFor(spec));
-  if (!cl.cutPlaneSpec.empty()) g.cut = cutPlaneFor(cl, v);
+void readGeometryFiles(CommandLine& cl) {
+  for (const std::string& spec : cl.lineSpecs) {
+    LineSpec s = lineSpec(spec);
+    LineSet set = readLines(s.path);
+    if (s.color) set.color = *s.color;
+    if (s.width) set.width = *s.width;
+    cl.render.geometry.lines.push_back(std::move(set));
+  }
+  for (const std::string& spec : cl.meshSpecs) cl.render.geometry.meshes.push_back(meshFor(spec));
+  cl.lineSpecs.clear();
+  cl.meshSpecs.clear();
+}
+
+Volume loadInput(const CommandLine& cl, const InputPart& part) {
+  if (cl.preloaded) return *cl.preloaded;
+  std::string in = cl.input.empty() ? "shepp-logan" : cl.input;
+  using Kind = InputPart::Kind;
+  if (in.rfind("shepp-logan", 0) == 0) {
+    int n = 256;
+    if (in.size() > 11) {
+      if (in[11] != ':') throw InputError(in, "write shepp-logan or shepp-logan:N");
+      double d = Args::parseNumber(in, in.substr(12));
+      if (d < 8 || d > 1024 || d != std::floor(d))
+        throw InputError(in, "phantom size must be a whole number from 8 to 1024");
+      n = int(d);
+    }
+    if (part.kind == Kind::Header) return sheppLoganPhantomHeader(n);
+    if (part.kind == Kind::Slices) return sheppLoganPhantomSlices(n, part.zFirst, part.zLast);
+    return sheppLoganPhantom(n);
+  }
+  ReadOptions ro;
+  ro.raw = cl.raw;
+  if (part.kind == Kind::Header) return readVolumeHeader(in, ro);
+  if (part.kind == Kind::Slices) return readVolumeSlices(in, part.zFirst, part.zLast, ro);
+  return readVolume(in, ro);
+}
+
+RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode) {
+  RenderOptions o = cl.render;
+  o.mode = mode;
+  auto [lo, hi] = v.range();
+  std::string tf = cl.tf.empty() ? (mode == "mip" ? "grey" : "default") : cl.tf;
+  o.tf = TransferFunction::load(tf, lo, hi);
+  o.isos.clear();
+  static const glm::vec3 palette[] = {{0.9f, 0.7f, 0.6f}, {0.9f, 0.15f, 0.1f}, {0.95f, 0.85f, 0.2f},
+                                      {0.2f, 0.4f, 0.95f}, {0.2f, 0.8f, 0.3f}};
+  std::vector<std::string> specs = cl.isoSpecs;
+  if (specs.empty()) specs.push_back(std::to_string(lo + 0.5 * (hi - lo)));
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    auto parts = split(specs[i], ':');
+    if (parts.empty() || parts.size() > 3) throw InputError("--iso", "bad item '" + specs[i] + "'");
+    IsoSurface s;
+    s.value = Args::parseNumber("--iso", parts[0]);
+    bool last = i + 1 == specs.size();
+    // outer surfaces translucent by default so that the inner ones show through
+    s.color = last && specs.size() > 1 ? glm::vec3(0.95f, 0.92f, 0.84f) : palette[i % 5];
+    s.opacity = last ? 1.0f : 0.35f;
+    if (parts.size() > 1) s.color = parseColour(parts[1]);
+    if (parts.size() > 2) {
+      s.opacity = float(Args::parseNumber("--iso", parts[2]));
+      if (s.opacity < 0 || s.opacity > 1) throw InputError("--iso", "opacity must be in 0..1");
+    }
+    o.isos.push_back(s);
+  }
+  if (!cl.cutPlaneSpec.empty()) o.geometry.cut = cutPlaneFor(cl, v);
   else if (!cl.cutTf.empty() || !cl.contoursSpec.empty())
     throw InputError(cl.cutTf.empty() ? "--contours" : "--cut-tf", "needs --cut-plane");
-  return g;
+  if (cl.box) o.geometry.lines.push_back(volumeOutline(v));
+  return o;
 }
+
 
 Camera cameraFor(const CommandLine& cl, const Volume& v) {
   if (!cl.viewFile.empty()) return readCamera(cl.viewFile);

@@ -34,7 +34,8 @@ struct MipCore {
     if (s.max < 0) return {};
     RaySegment out;
     out.rgba = glm::vec4(f.colorLut[f.lutBin(s.max)], 1.0f);
-    out.depth = s.depth;
+    // a maximum the transfer function makes transparent hides nothing (lines)
+    out.depth = f.lut[f.lutBin(s.max)].a > 0 ? s.depth : std::numeric_limits<float>::infinity();
     out.value = s.max;
     return out;
   }
