@@ -331,6 +331,13 @@ TEST(Geometry, TriangleEdgeTriggersAdaptiveRefinement) {
   EXPECT_GT(withCodes.stats.render.rays, 2 * withoutCodes.stats.render.rays);
   EXPECT_GT(psnr(withCodes.image, full), psnr(withoutCodes.image, full) + 6);
   EXPECT_GT(psnr(withCodes.image, full), 30.0);
+  // with slabs the compositors refine on the composited samples: the same
+  // positions, hence the same image and rays per slab
+  Pipeline slabs(v, {2, 3, 2, Balance::Squares});
+  adaptive.surfaceCodes = true;
+  FrameResult twoSlabs = slabs.render(cam, o, adaptive);
+  EXPECT_LE(ref::maxChannelDifference(twoSlabs.image, withCodes.image), 1.0 / 255);
+  EXPECT_EQ(twoSlabs.stats.render.rays, 2 * withCodes.stats.render.rays);
 }
 
 }  // namespace
