@@ -21,9 +21,12 @@ struct CommandLine {
   std::string statsFile, viewFile, writeViewFile;
   std::string tf;                     // preset, file or inline spec
   std::vector<std::string> isoSpecs;  // V[:colour[:opacity]]
-  // geometry: --mesh FILE[:colour[:opacity]] (repeatable), --cut-plane
-  // px,py,pz,nx,ny,nz[:slice|clip|cap[:opacity]], --cut-tf, --contours FILE:L1,L2,...
-  std::vector<std::string> meshSpecs;
+  // geometry: --mesh FILE[:colour[:opacity]] and --lines FILE[:colour[:width]]
+  // (repeatable, read by readGeometryFiles), --box (the volume's outline as
+  // lines), --cut-plane px,py,pz,nx,ny,nz[:slice|clip|cap[:opacity]], --cut-tf,
+  // --contours FILE:L1,L2,...
+  std::vector<std::string> meshSpecs, lineSpecs;
+  bool box = false;
   std::string cutPlaneSpec, cutTf, contoursSpec;
   double azimuth = 0, elevation = 0, zoom = 1;
   bool json = false;
@@ -71,10 +74,12 @@ struct InputPart {
 // The volume named on the command line (or the generated default); the
 // preloaded one when set.
 Volume loadInput(const CommandLine& cl, const InputPart& part = {});
+// Reads the files of --lines and --mesh into cl.render.geometry (and forgets the
+// specs, so that a second call reads nothing): after parsing, where the input
+// is read (under MPI with the other ranks' input, so that all agree on failure).
+void readGeometryFiles(CommandLine& cl);
 // Settings that depend on the volume: value range for presets and iso values.
 RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode);
 Camera cameraFor(const CommandLine& cl, const Volume& v);
-// The reference geometry it names (meshes read, contours sampled on the plane).
-Geometry geometryFor(const CommandLine& cl, const Volume& v);
 
 }  // namespace vol2::app
