@@ -11,6 +11,7 @@
 #include "test_support.h"
 #include "vol2/io.h"
 #include "vol2/renderer.h"
+#include "render/simd.h"
 
 namespace vol2 {
 namespace {
@@ -216,6 +217,40 @@ TEST(EarlyTermination, SameImageFewerSamples) {
               (1.0 - o.terminationOpacity) * brightest + 1e-6)
         << mode;
   }
+}
+
+
+// --- AVX2 runs of samples -------------------------------------------------
+
+// The eight-at-a-time kernels do the scalar code's float operations in the
+// same order: the image, the depths and the work must be the same exactly,
+// for 8- and 16-bit codes, a dense and a sparse volume, each mode that has one.
+TEST(Simd, SameImageBitForBit) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
+    for (int which = 0; which < 2; ++which) {
+      Volume v = which == 0 ? test::marschnerLobbVolume(40, type) : blobWithEmptyMargins(type);
+      Renderer r(v);
+      Camera cam = Camera::fit(v, 25, 15);
+      auto [lo, hi] = v.storedRange();
+      for (const char* mode : {"dvr", "dvr-shaded", "mip"}) {
+        RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
+        o.stepVoxels = 0.7;
+        o.simd = false;
+        Rendered off = render(r, cam, o);
+        o.simd = true;
+        Rendered on = render(r, cam, o);
+        std::size_t differing = 0;
+        for (std::size_t i = 0; i < on.img.rgba.size(); ++i)
+          differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
+                                                               (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
+        EXPECT_EQ(differing, 0u) << mode << " volume " << which;
+        EXPECT_EQ(on.stats.samples, off.stats.samples) << mode;
+        EXPECT_EQ(on.stats.samplesSkipped, off.stats.samplesSkipped) << mode;
+        EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
+        EXPECT_GT(on.stats.samples, 0u);
+      }
+    }
 }
 
 }  // namespace

@@ -115,7 +115,7 @@ options:
   --mode iso|dvr|dvr-shaded|mip   --iso V[:colour[:opacity]][,V...]   --tf PRESET|FILE|'v:r,g,b,a;...'
   --size WxH   --azimuth D --elevation D --zoom F   --view CAM.json   --write-view CAM.json
   --light x,y,z[:intensity] (camera space, repeatable)   --step VOXELS   --threads N
-  --no-precomputed-normals --no-empty-skip --no-early-termination   --stats STATS.json
+  --no-precomputed-normals --no-empty-skip --no-early-termination --no-simd   --stats STATS.json
   --raw-dims X,Y,Z --raw-type uint8|int16|uint16|float32 --raw-spacing X,Y,Z [--raw-big-endian]
 interaction:
   --refine FROM:TO (e.g. 16:1) --partial 25|50|100 --rock N [--rock-amplitude D] --frames-out DIR
@@ -173,6 +173,7 @@ CommandLine parseCommandLine(int argc, char** argv) {
     else if (o == "--no-precomputed-normals") cl.render.precomputedNormals = false;
     else if (o == "--no-empty-skip") cl.render.emptySpaceSkipping = false;
     else if (o == "--no-early-termination") cl.render.earlyTermination = false;
+    else if (o == "--no-simd") cl.render.simd = false;
     else if (o == "--frames") cl.frames = a.integer(o, 1, 100000);
     else if (o == "--orbit-step") cl.orbitStep = a.number(o);
     else if (o == "--modes") cl.benchModes = split(a.value(o), ',');

@@ -14,6 +14,12 @@
 //                                                  false: the ray is done
 //   static RaySegment finish(frame, state);
 //
+// and, where the mode has a kernel in simd.h (optional):
+//
+//   static simd::RunFn simdRunOf(kernels, wide);   the kernel for 8/16-bit codes
+//   static simd::Accum toAccum(state);             the state a run continues
+//   static void fromAccum(state, accum);
+//
 // Adding a mode is writing one such struct in src/render/cores/ and
 // registering it there with VOL2_REGISTER_CORE(Struct, "name").
 #include <string>
@@ -27,6 +33,7 @@ namespace vol2 {
 struct CoreEntry {
   std::string name;
   CastFunction cast8, cast16;
+  simd::RunFn (*simdRun)(const simd::Kernels&, bool wide);  // null: scalar only
   bool (*cellActive)(const PreparedFrame&, float lo, float hi);
   bool shaded;
   Compositing compositing;
@@ -46,9 +53,10 @@ class CoreRegistry {
 template <class Core>
 struct CoreRegistrar {
   explicit CoreRegistrar(const char* name) {
-    CoreRegistry::instance().add({name, &marchRay<Core, std::uint8_t>,
-                                  &marchRay<Core, std::uint16_t>, &Core::cellActive,
-                                  Core::kShaded, Core::kCompositing});
+    simd::RunFn (*simdRun)(const simd::Kernels&, bool) = nullptr;
+    if constexpr (requires { Core::simdRunOf; }) simdRun = &Core::simdRunOf;
+    CoreRegistry::instance().add({name, &marchRay<Core, std::uint8_t>, &marchRay<Core, std::uint16_t>, simdRun,
+                                  &Core::cellActive, Core::kShaded, Core::kCompositing});
   }
 };
 

@@ -41,6 +41,28 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   bakeLut();
   bakeShadingTable(core->shaded);
   markActiveCells(core->cellActive);
+  chooseSimd(*core);
+}
+
+void PreparedFrame::chooseSimd(const CoreEntry& core) {
+  const simd::Kernels* k = simd::kernels();
+  // gather indices are signed 32-bit
+  const bool addressable = field.layout().size + simd::kGatherPad < (std::size_t(1) << 30);
+  if (!options.simd || !k || !core.simdRun || !addressable) return;
+  if (core.shaded && !options.precomputedNormals) return;
+  simdRun = core.simdRun(*k, field.wide());
+  const BrickLayout& L = field.layout();
+  simdFrame.codes = field.wide() ? static_cast<const void*>(field.codes16()) : field.codes8();
+  simdFrame.offX = L.offX.data(), simdFrame.offY = L.offY.data(), simdFrame.offZ = L.offZ.data();
+  simdFrame.lut = &lut[0].x;
+  simdFrame.lutScale = lutScale;
+  simdFrame.normals = field.normals();
+  simdFrame.shading = shadingTable.empty() ? nullptr : &shadingTable[0].x;
+  simdFrame.ambient = options.material.ambient;
+  simdFrame.diffuse = options.material.diffuse;
+  simdFrame.specular = options.material.specular;
+  simdFrame.termination = termination;
+  simdFrame.maxCode = float(field.maxCode());
 }
 
 void PreparedFrame::bakeLut() {

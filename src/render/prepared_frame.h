@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "render/render_field.h"
+#include "render/simd.h"
 #include "render/trilinear.h"
 #include "vol2/camera.h"
 #include "vol2/render_options.h"
@@ -17,6 +18,7 @@
 namespace vol2 {
 
 class PreparedFrame;
+struct CoreEntry;
 
 // A ray in index space, sampled at world distances t_k = k * step from the eye.
 struct RayWalk {
@@ -81,11 +83,14 @@ class PreparedFrame {
   float termination;
   CastFunction castFn;
   Compositing compositing;
+  simd::RunFn simdRun = nullptr;  // the mode's AVX2 kernel for runs of samples, if any and enabled
+  simd::FrameData simdFrame{};
 
  private:
   void bakeLut();
   void bakeShadingTable(bool needed);
   void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));
+  void chooseSimd(const CoreEntry& core);
   std::vector<std::uint8_t> cellActive_;
   std::vector<int> opaqueBins_;  // prefix count of LUT bins with opacity > 0
  public:

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "render/prepared_frame.h"
+#include "render/simd.h"
 #include "render/trilinear.h"
 
 namespace vol2 {
@@ -68,16 +69,21 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
     return sampleCodes(codes, c);
   };
 
+  const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step};
   CellWalk cw(w, glm::clamp(w.at(w.first), glm::vec3(0), maxPos), grid.cells);
   const float invStep = 1.0f / w.step;  // a multiply per cell instead of a divide
   bool resumed = true;  // the sample before k was not taken
   int k = w.first;
+  auto skipped = [&](std::size_t ci) {
+    return skipping && (!f.cellActive(ci) || !Core::worthVisiting(s, grid.hi[ci]));
+  };
   for (bool inGrid = true; k <= w.last;) {
     // samples [k, end) lie in the current cell; past the grid, all that remain
     int end = inGrid ? std::clamp(int(std::ceil(cw.exitT() * invStep)), k, w.last + 1) : w.last + 1;
+    bool advanced = false;  // cw is already at the cell after the run
     if (end > k) {
       std::size_t ci = grid.index(cw.cell.x, cw.cell.y, cw.cell.z);
-      if (skipping && inGrid && (!f.cellActive(ci) || !Core::worthVisiting(s, grid.hi[ci]))) {
+      if (inGrid && skipped(ci)) {
         if constexpr (Core::kNeedsPrevious) {
           // a crossing may lie between the last sample taken and this cell's first
           if (!resumed) {
@@ -100,17 +106,47 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
           if (resumed && (k > w.first || w.previousInside)) Core::previous(f, s, takeSample(k - 1, p, c));
         }
         resumed = false;
-        for (; k < end; ++k) {
-          float v = takeSample(k, p, c);
-          if (!Core::sample(f, s, w, k, v, c, p, stats)) {
-            ++stats.raysTerminatedEarly;
-            return Core::finish(f, s);
+        if constexpr (!Core::kNeedsPrevious) {
+          // the cells after this one that are sampled too join its run; they
+          // are judged by the state at the run's start, which passes over
+          // fewer cells than a later state would (a cell MIP could have
+          // passed over holds nothing above the maximum: the image is the same)
+          while (inGrid && end <= w.last) {
+            advanced = true;
+            if (!(inGrid = cw.advance())) {
+              end = w.last + 1;
+              break;
+            }
+            if (skipped(grid.index(cw.cell.x, cw.cell.y, cw.cell.z))) break;
+            end = std::clamp(int(std::ceil(cw.exitT() * invStep)), end, w.last + 1);
           }
         }
+        bool ran = false;
+        if constexpr (requires { Core::toAccum(s); }) {
+          if (f.simdRun) {  // the same samples, eight at a time
+            simd::Accum acc = Core::toAccum(s);
+            bool done = false;
+            stats.samples += std::uint64_t(f.simdRun(f.simdFrame, ray, k, end, acc, done));
+            Core::fromAccum(s, acc);
+            if (done) {
+              ++stats.raysTerminatedEarly;
+              return Core::finish(f, s);
+            }
+            ran = true;
+          }
+        }
+        if (!ran)
+          for (; k < end; ++k) {
+            float v = takeSample(k, p, c);
+            if (!Core::sample(f, s, w, k, v, c, p, stats)) {
+              ++stats.raysTerminatedEarly;
+              return Core::finish(f, s);
+            }
+          }
       }
       k = end;
     }
-    if (inGrid) inGrid = cw.advance();
+    if (inGrid && !advanced) inGrid = cw.advance();
   }
   return Core::finish(f, s);
 }

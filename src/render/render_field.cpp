@@ -8,6 +8,7 @@
 
 #include "core/parallel_for.h"
 #include "render/normal_code.h"
+#include "render/simd.h"
 #include "vol2/error.h"
 
 namespace vol2 {
@@ -74,6 +75,10 @@ RenderField::RenderField(const Volume& v, const Slab& slab)
   }
   buildNormals();
   buildMacrocells();
+  // room for the 4-byte reads of simd.h's gathers at the last addresses
+  codes8_.resize(codes8_.empty() ? 0 : layout_.size + simd::kGatherPad, 0);
+  codes16_.resize(codes16_.empty() ? 0 : layout_.size + simd::kGatherPad, 0);
+  normals_.resize(layout_.size + simd::kGatherPad, normal_code::kZero);
 }
 
 template <class T>

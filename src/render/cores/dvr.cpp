@@ -21,6 +21,10 @@ struct DvrCore {
     return s.add(f, f.lut[f.lutBin(v)], float(k) * w.step);
   }
 
+  static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.dvr16 : k.dvr8; }
+  static simd::Accum toAccum(const State& s) { return s.toAccum(); }
+  static void fromAccum(State& s, const simd::Accum& a) { s.fromAccum(a); }
+
   static RaySegment finish(const PreparedFrame&, const State& s) { return s.segment(); }
 };
 

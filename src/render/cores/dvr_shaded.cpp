@@ -25,6 +25,10 @@ struct DvrShadedCore {
     return s.add(f, glm::vec4(rgb, e.a), float(k) * w.step);
   }
 
+  static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.shaded16 : k.shaded8; }
+  static simd::Accum toAccum(const State& s) { return s.toAccum(); }
+  static void fromAccum(State& s, const simd::Accum& a) { s.fromAccum(a); }
+
   static RaySegment finish(const PreparedFrame&, const State& s) { return s.segment(); }
 };
 

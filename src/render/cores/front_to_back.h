@@ -21,6 +21,11 @@ struct FrontToBack {
     if (acc.a >= 0.5f && depth == std::numeric_limits<float>::infinity()) depth = t;
     return acc.a < f.termination;
   }
+  simd::Accum toAccum() const { return {{acc.r, acc.g, acc.b, acc.a}, depth, 0}; }
+  void fromAccum(const simd::Accum& a) {
+    acc = glm::vec4(a.rgba[0], a.rgba[1], a.rgba[2], a.rgba[3]);
+    depth = a.depth;
+  }
   RaySegment segment() const {
     RaySegment out;
     out.rgba = acc;

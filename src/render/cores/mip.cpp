@@ -27,6 +27,10 @@ struct MipCore {
     return s.max < float(f.field.maxCode());  // nothing can beat the top of the range
   }
 
+  static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.mip16 : k.mip8; }
+  static simd::Accum toAccum(const State& s) { return {{0, 0, 0, 0}, s.depth, s.max}; }
+  static void fromAccum(State& s, const simd::Accum& a) { s.max = a.max, s.depth = a.depth; }
+
   static RaySegment finish(const PreparedFrame& f, const State& s) {
     if (s.max < 0) return {};
     RaySegment out;

@@ -1,0 +1,52 @@
+#pragma once
+// Runs of samples along one ray taken eight at a time with AVX2 (gathers for
+// the eight corner reads, the trilinear blend in eight lanes), with the same
+// float operations in the same order as the scalar code, so the image is the
+// same bit for bit. Plain data only: the AVX2 code lives in its own file,
+// compiled for AVX2, and is called only where the CPU has it.
+#include <cstdint>
+
+namespace vol2::simd {
+
+// What a run reads, gathered once per frame.
+struct FrameData {
+  const void* codes;  // 8- or 16-bit codes, padded so that a 4-byte read at any address stays inside
+  const std::uint32_t *offX, *offY, *offZ;  // BrickLayout's tables
+  const float* lut;                         // premultiplied rgba per bin, 4 floats
+  float lutScale;
+  const std::uint16_t* normals;  // padded like codes
+  const float* shading;          // diffuse, specular per normal code
+  float ambient, diffuse, specular;
+  float termination;
+  float maxCode;
+};
+
+// One ray: p_k = origin + (k * step) * direction.
+struct RayData {
+  float ox, oy, oz, dx, dy, dz, step;
+};
+
+// The state a run continues: front-to-back colour and depth, or the maximum.
+struct Accum {
+  float rgba[4];
+  float depth;
+  float max;
+};
+
+// Takes samples k in [k, end) (all inside the volume); returns how many were
+// taken, and sets `done` when the ray needs no more (opaque, or the maximum
+// reached the top of the range).
+using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
+
+struct Kernels {
+  RunFn dvr8, dvr16, shaded8, shaded16, mip8, mip16;
+};
+
+// The AVX2 kernels, or null where the CPU has no AVX2.
+const Kernels* kernels();
+const Kernels* avx2Kernels();  // defined in simd_avx2.cpp; call only through kernels()
+
+// Elements of padding after codes and normals for the 4-byte gathers.
+constexpr int kGatherPad = 4;
+
+}  // namespace vol2::simd

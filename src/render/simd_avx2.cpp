@@ -1,0 +1,184 @@
+// The AVX2 kernels of simd.h. This file alone is compiled with -mavx2 (and
+// no floating-point contraction, so that every product and sum is rounded as
+// in the scalar code); everything in it has internal linkage, so no AVX2 code
+// can stand in for an inline function of the rest of the program.
+#include <immintrin.h>
+
+#include <cstdint>
+
+#include "render/simd.h"
+
+namespace vol2::simd {
+namespace {
+
+constexpr float kInf = __builtin_inff();
+
+// Eight consecutive samples k..k+7: their values and the eight corner
+// addresses and fractions (for the shading table).
+struct Lanes {
+  __m256i at[8];
+  __m256 fx, fy, fz;
+  __m256 value;
+};
+
+inline __m256 lerp(__m256 a, __m256 b, __m256 f) { return _mm256_add_ps(a, _mm256_mul_ps(_mm256_sub_ps(b, a), f)); }
+
+// trilerp() of trilinear.h in eight lanes
+inline __m256 trilerp(const __m256 (&v)[8], __m256 fx, __m256 fy, __m256 fz) {
+  __m256 x00 = lerp(v[0], v[1], fx), x10 = lerp(v[2], v[3], fx);
+  __m256 x01 = lerp(v[4], v[5], fx), x11 = lerp(v[6], v[7], fx);
+  __m256 y0 = lerp(x00, x10, fy), y1 = lerp(x01, x11, fy);
+  return lerp(y0, y1, fz);
+}
+
+template <bool Wide>
+inline void sampleLanes(const FrameData& F, const RayData& r, int k, Lanes& L) {
+  const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(k), iota)), _mm256_set1_ps(r.step));
+  __m256 px = _mm256_add_ps(_mm256_set1_ps(r.ox), _mm256_mul_ps(t, _mm256_set1_ps(r.dx)));
+  __m256 py = _mm256_add_ps(_mm256_set1_ps(r.oy), _mm256_mul_ps(t, _mm256_set1_ps(r.dy)));
+  __m256 pz = _mm256_add_ps(_mm256_set1_ps(r.oz), _mm256_mul_ps(t, _mm256_set1_ps(r.dz)));
+  __m256i ix = _mm256_cvttps_epi32(px), iy = _mm256_cvttps_epi32(py), iz = _mm256_cvttps_epi32(pz);
+  const __m256i one = _mm256_set1_epi32(1);
+  auto table = [](const std::uint32_t* off, __m256i i) {
+    return _mm256_i32gather_epi32(reinterpret_cast<const int*>(off), i, 4);
+  };
+  __m256i x0 = table(F.offX, ix), x1 = table(F.offX, _mm256_add_epi32(ix, one));
+  __m256i y0 = table(F.offY, iy), y1 = table(F.offY, _mm256_add_epi32(iy, one));
+  __m256i z0 = table(F.offZ, iz), z1 = table(F.offZ, _mm256_add_epi32(iz, one));
+  __m256i y0z0 = _mm256_add_epi32(y0, z0), y1z0 = _mm256_add_epi32(y1, z0);
+  __m256i y0z1 = _mm256_add_epi32(y0, z1), y1z1 = _mm256_add_epi32(y1, z1);
+  // the order of cornersAt(): bit 0 = +x, bit 1 = +y, bit 2 = +z
+  L.at[0] = _mm256_add_epi32(x0, y0z0), L.at[1] = _mm256_add_epi32(x1, y0z0);
+  L.at[2] = _mm256_add_epi32(x0, y1z0), L.at[3] = _mm256_add_epi32(x1, y1z0);
+  L.at[4] = _mm256_add_epi32(x0, y0z1), L.at[5] = _mm256_add_epi32(x1, y0z1);
+  L.at[6] = _mm256_add_epi32(x0, y1z1), L.at[7] = _mm256_add_epi32(x1, y1z1);
+  L.fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(ix));
+  L.fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(iy));
+  L.fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(iz));
+  const __m256i mask = _mm256_set1_epi32(Wide ? 0xFFFF : 0xFF);
+  __m256 v[8];
+  for (int c = 0; c < 8; ++c) {
+    __m256i raw = _mm256_i32gather_epi32(static_cast<const int*>(F.codes), L.at[c], Wide ? 2 : 1);
+    v[c] = _mm256_cvtepi32_ps(_mm256_and_si256(raw, mask));
+  }
+  L.value = trilerp(v, L.fx, L.fy, L.fz);
+}
+
+inline __m256i lutBins(const FrameData& F, __m256 value) {
+  return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(value, _mm256_set1_ps(F.lutScale)), _mm256_set1_ps(0.5f)));
+}
+
+// bit j set: lane j's bin has an opacity above zero
+inline int opaqueLanes(const FrameData& F, __m256i bin) {
+  __m256 alpha = _mm256_i32gather_ps(F.lut + 3, _mm256_slli_epi32(bin, 2), 4);
+  return _mm256_movemask_ps(_mm256_cmp_ps(alpha, _mm256_setzero_ps(), _CMP_NEQ_OQ));
+}
+
+// FrontToBack::add: false once opaque enough to stop
+inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128 sample, float t) {
+  float alpha = _mm_cvtss_f32(_mm_shuffle_ps(acc, acc, 0xFF));
+  acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(1.0f - alpha), sample));
+  alpha = _mm_cvtss_f32(_mm_shuffle_ps(acc, acc, 0xFF));
+  if (alpha >= 0.5f && a.depth == kInf) a.depth = t;
+  return alpha < F.termination;
+}
+
+template <bool Wide>
+int dvr(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
+  __m128 acc = _mm_loadu_ps(a.rgba);
+  const int first = k;
+  alignas(32) int bins[8];
+  for (; k < end; k += 8) {
+    Lanes L;
+    sampleLanes<Wide>(F, r, k, L);
+    __m256i bin = lutBins(F, L.value);
+    const int n = end - k < 8 ? end - k : 8;
+    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // adding zeros changes nothing
+    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
+    for (int j = 0; j < n; ++j) {
+      if (!over(F, a, acc, _mm_loadu_ps(F.lut + 4 * bins[j]), float(k + j) * r.step)) {
+        _mm_storeu_ps(a.rgba, acc);
+        done = true;
+        return k + j + 1 - first;
+      }
+    }
+  }
+  _mm_storeu_ps(a.rgba, acc);
+  return end - first;
+}
+
+template <bool Wide>
+int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
+  __m128 acc = _mm_loadu_ps(a.rgba);
+  const int first = k;
+  alignas(32) int bins[8];
+  alignas(32) float diffuse[8], specular[8];
+  for (; k < end; k += 8) {
+    Lanes L;
+    sampleLanes<Wide>(F, r, k, L);
+    __m256i bin = lutBins(F, L.value);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
+    const int n = end - k < 8 ? end - k : 8;
+    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // shade only what shows
+    {
+      __m256 d[8], s[8];
+      for (int c = 0; c < 8; ++c) {
+        __m256i code = _mm256_and_si256(
+            _mm256_i32gather_epi32(reinterpret_cast<const int*>(F.normals), L.at[c], 2), _mm256_set1_epi32(0xFFFF));
+        __m256i idx = _mm256_slli_epi32(code, 1);
+        d[c] = _mm256_i32gather_ps(F.shading, idx, 4);
+        s[c] = _mm256_i32gather_ps(F.shading + 1, idx, 4);
+      }
+      _mm256_store_ps(diffuse, trilerp(d, L.fx, L.fy, L.fz));
+      _mm256_store_ps(specular, trilerp(s, L.fx, L.fy, L.fz));
+    }
+    for (int j = 0; j < n; ++j) {
+      __m128 e = _mm_loadu_ps(F.lut + 4 * bins[j]);
+      float ea = F.lut[4 * bins[j] + 3];
+      if (ea == 0) continue;  // shade only what shows
+      // rgb = e.rgb * (ambient + diffuse * light.x) + specular * light.y * e.a
+      __m128 lit = _mm_add_ps(_mm_mul_ps(e, _mm_set1_ps(F.ambient + F.diffuse * diffuse[j])),
+                              _mm_set1_ps(F.specular * specular[j] * ea));
+      __m128 sample = _mm_blend_ps(lit, e, 0x8);  // alpha stays e.a
+      if (!over(F, a, acc, sample, float(k + j) * r.step)) {
+        _mm_storeu_ps(a.rgba, acc);
+        done = true;
+        return k + j + 1 - first;
+      }
+    }
+  }
+  _mm_storeu_ps(a.rgba, acc);
+  return end - first;
+}
+
+template <bool Wide>
+int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
+  const int first = k;
+  alignas(32) float value[8];
+  for (; k < end; k += 8) {
+    Lanes L;
+    sampleLanes<Wide>(F, r, k, L);
+    const int n = end - k < 8 ? end - k : 8;
+    // nothing in these lanes beats the maximum: no lane needs looking at
+    __m256 above = _mm256_cmp_ps(L.value, _mm256_set1_ps(a.max), _CMP_GT_OQ);
+    if ((_mm256_movemask_ps(above) & ((1 << n) - 1)) == 0) continue;
+    _mm256_store_ps(value, L.value);
+    for (int j = 0; j < n; ++j) {
+      if (value[j] > a.max) a.max = value[j], a.depth = float(k + j) * r.step;
+      if (!(a.max < F.maxCode)) {
+        done = true;
+        return k + j + 1 - first;
+      }
+    }
+  }
+  return end - first;
+}
+
+const Kernels kAvx2{&dvr<false>, &dvr<true>, &shaded<false>, &shaded<true>, &mip<false>, &mip<true>};
+
+}  // namespace
+
+const Kernels* avx2Kernels() { return &kAvx2; }
+
+}  // namespace vol2::simd
