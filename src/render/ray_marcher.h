@@ -50,6 +50,11 @@ struct CellWalk {
   }
 };
 
+// A core whose worthVisiting() changes along the ray (mip) judges each cell
+// with the state the ray has reached there, so its cells' runs stay apart.
+template <class Core>
+constexpr bool kJudgesCellsPerRay = requires { requires Core::kJudgesCellsPerRay; };
+
 template <class Core, class T>
 RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& stats) {
   typename Core::State s{};
@@ -106,11 +111,8 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
           if (resumed && (k > w.first || w.previousInside)) Core::previous(f, s, takeSample(k - 1, p, c));
         }
         resumed = false;
-        if constexpr (!Core::kNeedsPrevious) {
-          // the cells after this one that are sampled too join its run; they
-          // are judged by the state at the run's start, which passes over
-          // fewer cells than a later state would (a cell MIP could have
-          // passed over holds nothing above the maximum: the image is the same)
+        if constexpr (!Core::kNeedsPrevious && !kJudgesCellsPerRay<Core>) {
+          // the cells after this one that are sampled too join its run
           while (inGrid && end <= w.last) {
             advanced = true;
             if (!(inGrid = cw.advance())) {

@@ -75,15 +75,11 @@ RenderField::RenderField(const Volume& v, const Slab& slab)
   }
   buildNormals();
   buildMacrocells();
-  // room for the 4-byte reads of simd.h's gathers at the last addresses
-  codes8_.resize(codes8_.empty() ? 0 : layout_.size + simd::kGatherPad, 0);
-  codes16_.resize(codes16_.empty() ? 0 : layout_.size + simd::kGatherPad, 0);
-  normals_.resize(layout_.size + simd::kGatherPad, normal_code::kZero);
 }
 
 template <class T>
 void RenderField::quantize(const Volume& v, std::vector<T>& out) {
-  out.assign(layout_.size, 0);
+  out.assign(layout_.size + simd::kGatherPad, 0);  // room for the 4-byte reads of simd.h's gathers
   std::function<T(std::size_t)> code;
   if (v.type == VoxelType::UInt8) {
     code = [&](std::size_t i) { return T(v.voxels<std::uint8_t>()[i]); };
@@ -110,7 +106,7 @@ void RenderField::quantize(const Volume& v, std::vector<T>& out) {
 }
 
 void RenderField::buildNormals() {
-  normals_.assign(layout_.size, normal_code::kZero);
+  normals_.assign(layout_.size + simd::kGatherPad, normal_code::kZero);
   const glm::ivec3 f = layout_.first, l = layout_.last;
   glm::mat3 toWorld(gradientToWorld_);
   parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {

@@ -31,10 +31,13 @@ inline __m256 trilerp(const __m256 (&v)[8], __m256 fx, __m256 fy, __m256 fz) {
   return lerp(y0, y1, fz);
 }
 
+// Lanes past `end` repeat the run's last sample (a position past the run may
+// lie outside the volume).
 template <bool Wide>
-inline void sampleLanes(const FrameData& F, const RayData& r, int k, Lanes& L) {
+inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, Lanes& L) {
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(k), iota)), _mm256_set1_ps(r.step));
+  __m256i index = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k), iota), _mm256_set1_epi32(end - 1));
+  __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(index), _mm256_set1_ps(r.step));
   __m256 px = _mm256_add_ps(_mm256_set1_ps(r.ox), _mm256_mul_ps(t, _mm256_set1_ps(r.dx)));
   __m256 py = _mm256_add_ps(_mm256_set1_ps(r.oy), _mm256_mul_ps(t, _mm256_set1_ps(r.dy)));
   __m256 pz = _mm256_add_ps(_mm256_set1_ps(r.oz), _mm256_mul_ps(t, _mm256_set1_ps(r.dz)));
@@ -91,7 +94,7 @@ int dvr(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
   alignas(32) int bins[8];
   for (; k < end; k += 8) {
     Lanes L;
-    sampleLanes<Wide>(F, r, k, L);
+    sampleLanes<Wide>(F, r, k, end, L);
     __m256i bin = lutBins(F, L.value);
     const int n = end - k < 8 ? end - k : 8;
     if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // adding zeros changes nothing
@@ -116,7 +119,7 @@ int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool&
   alignas(32) float diffuse[8], specular[8];
   for (; k < end; k += 8) {
     Lanes L;
-    sampleLanes<Wide>(F, r, k, L);
+    sampleLanes<Wide>(F, r, k, end, L);
     __m256i bin = lutBins(F, L.value);
     _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     const int n = end - k < 8 ? end - k : 8;
@@ -158,7 +161,7 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
   alignas(32) float value[8];
   for (; k < end; k += 8) {
     Lanes L;
-    sampleLanes<Wide>(F, r, k, L);
+    sampleLanes<Wide>(F, r, k, end, L);
     const int n = end - k < 8 ? end - k : 8;
     // nothing in these lanes beats the maximum: no lane needs looking at
     __m256 above = _mm256_cmp_ps(L.value, _mm256_set1_ps(a.max), _CMP_GT_OQ);
