@@ -60,12 +60,16 @@ def cases(work):
     """name -> (vol2 input args, peer input args, description)."""
     raw = lambda f: ([f, "--raw-dims", "256,256,256", "--raw-type", "uint8"],
                      ["--raw", f, "--dims", "256", "256", "256", "--type", "uint8"])
+    raw512 = lambda f: ([f, "--raw-dims", "512,512,512", "--raw-type", "uint8"],
+                        ["--raw", f, "--dims", "512", "512", "512", "--type", "uint8"])
     ml, blobs = os.path.join(work, "ml256.raw"), os.path.join(work, "blobs256.raw")
     iron = os.path.join(SHARED, "data", "scivis_ironprot", "ironProt.vtk")
     lidc = os.path.join(SHARED, "data", "ct_chest_lidc2", "LIDC2.nrrd")
     return {
         "ml256": raw(ml) + ("Marschner-Lobb 256^3 uint8 (dense)",),
         "blobs256": raw(blobs) + ("24 Gaussian blobs 256^3 uint8 (sparse)",),
+        "ml512": raw512(os.path.join(work, "ml512.raw")) + ("Marschner-Lobb 512^3 uint8 (dense)",),
+        "blobs512": raw512(os.path.join(work, "blobs512.raw")) + ("24 Gaussian blobs 512^3 uint8 (sparse)",),
         "ironProt": ([iron], [iron], "ironProt.vtk 68^3 uint8"),
         "LIDC2": ([lidc], [lidc], "LIDC2.nrrd CT chest"),
     }
@@ -90,13 +94,18 @@ def last_lines(s, n=3):
     return " | ".join(l.strip() for l in s.strip().splitlines()[-n:])
 
 
-def ensure_synthetic(work):
+def ensure_synthetic(work, names=("ml256", "blobs256")):
+    """Generate the synthetic volumes named kind+N (ml256, blobs512, ml64, ...) that are missing."""
     os.makedirs(work, exist_ok=True)
-    for kind in ("ml", "blobs"):
-        f = os.path.join(work, kind + "256.raw")
-        if not (os.path.exists(f) and os.path.getsize(f) == 256 ** 3):
+    for name in names:
+        m = re.match(r"^(ml|blobs)(\d+)$", name)
+        if not m:
+            continue
+        n = int(m.group(2))
+        f = os.path.join(work, name + ".raw")
+        if not (os.path.exists(f) and os.path.getsize(f) == n ** 3):
             log("generating", f)
-            subprocess.run(["/usr/bin/python3", GEN, kind, "256", f], check=True)
+            subprocess.run(["/usr/bin/python3", GEN, m.group(1), str(n), f], check=True)
 
 
 def read_png(path):
@@ -395,6 +404,32 @@ class Case:
                 "ms_max": 1000 * float(m.group(6)), "frame_ms": [1000 * f for f in frames],
                 "load1_before": load, "wall_s": wall}
 
+    def time_to_quality(self):
+        """`vol2 bench --levels --refine 16:1` through the pipeline: the quickest level (any sampling)
+        within 40 dB PSNR of the converged full-resolution image, and the 16:4 adaptive level's fps."""
+        a = self.a
+        cmd = [a.vol2, "bench"] + self.vol2_common(1) + ["--view", self.cam, "--levels", "--refine", "16:1",
+                                                          "--frames", str(a.ttq_frames), "--orbit-step",
+                                                          str(a.orbit_step)]
+        rc, out, err, _ = run(cmd, 1800)
+        if rc != 0:
+            self.rec["errors"].append("vol2 bench --levels failed: " + last_lines(err))
+            return
+        rows = [json.loads(l) for l in out.splitlines() if l.startswith("{")]
+        rows = [x for x in rows if x.get("bench") == "levels"]
+        db = lambda x: float("inf") if x.get("psnr") is None else x["psnr"]  # null: identical
+        good = [x for x in rows if db(x) >= a.ttq_db]
+        t = {"levels": rows, "db": a.ttq_db}
+        if good:
+            best = min(good, key=lambda x: x["ms_median"])
+            t.update({"ms": best["ms_median"], "level": best["level"], "adaptive": best["adaptive"],
+                      "psnr": db(best)})
+        coarse = [x for x in rows if x["level"] == 4 and x["adaptive"] in ("full", "partial")]
+        if coarse:
+            c = max(coarse, key=lambda x: x["fps"])
+            t.update({"coarse_fps": c["fps"], "coarse_adaptive": c["adaptive"], "coarse_psnr": db(c)})
+        self.rec["ttq"] = t
+
     def summarize(self):
         r = self.rec
         v = [x["vol2"]["ms_median"] for x in r["rounds"] if x.get("vol2")]
@@ -418,6 +453,8 @@ class Case:
                 [x["vtk"]["first_frame_ms"] for x in r["rounds"] if x.get("vtk")])
         if v and p:
             r["ratio_vtk_over_vol2"] = r["vtk_ms"] / r["vol2_ms"]
+        if p and r.get("ttq", {}).get("ms"):
+            r["ttq"]["vtk_over_ttq"] = r["vtk_ms"] / r["ttq"]["ms"]
         return r
 
 
@@ -466,6 +503,106 @@ def table(recs):
     return "\n".join(lines)
 
 
+def ttq_table(recs):
+    h = ("| case | mode | VTK full-res ms | VOL2 full-res ms | VOL2 time to 40 dB, ms (level, sampling, PSNR) "
+         "| VTK ms / VOL2 time to 40 dB | 16:4 adaptive fps (sampling, PSNR) |")
+    lines = [h, "|" + "---|" * (h.count("|") - 1)]
+    for r in recs:
+        t = r.get("ttq")
+        if not t:
+            continue
+        ms = ("%s (%d px, %s, %s)" % (fmt(t["ms"]), t["level"], t["adaptive"], fmt(t["psnr"], "%.1f dB"))
+              if t.get("ms") else "never within %g dB" % t["db"])
+        cf = ("%s (%s, %s)" % (fmt(t["coarse_fps"]), t["coarse_adaptive"], fmt(t["coarse_psnr"], "%.1f dB"))
+              if t.get("coarse_fps") else "-")
+        lines.append("| %s %s | %s | %s | %s | %s | %s | %s |" % (
+            r["case"], "x".join(str(d) for d in r.get("dims", [])), r["mode"], fmt(r.get("vtk_ms")),
+            fmt(r.get("vol2_ms")), ms, fmt(t.get("vtk_over_ttq"), "%.1f"), cf))
+    return "\n".join(lines)
+
+
+def scaling(a):
+    """Frame time as the work grows, both renderers: image size on ml256, volume size at 512x512 (dvr)."""
+    runs = [("image", "ml256", n) for n in a.scale_sizes] + [("volume", "ml%d" % n, a.size) for n in a.scale_volumes]
+    ensure_synthetic(a.work, sorted({name for _, name, _ in runs}))
+    out = []
+    for axis, name, size in runs:
+        n = int(name[2:])
+        f = os.path.join(a.work, name + ".raw")
+        dims = "%d,%d,%d" % (n, n, n)
+        vin = [f, "--raw-dims", dims, "--raw-type", "uint8"]
+        pin = ["--raw", f, "--dims", str(n), str(n), str(n), "--type", "uint8"]
+        cam = os.path.join(a.work, "cam_scale_%s.json" % name)
+        common = vin + ["--mode", "dvr", "--tf", "default", "--step", "1", "--size", "%dx%d" % (size, size),
+                        "--threads", str(a.threads)]
+        rec = {"bench": "scaling", "axis": axis, "case": name, "voxels": n ** 3, "size": size,
+               "pixels": size * size}
+        rc, _, err, _ = run([a.vol2, "render"] + vin + ["--size", "64x64", "--write-view", cam, "-o",
+                                                        os.path.join(a.work, "scale_view.png")], 600)
+        if rc != 0:
+            rec["error"] = "vol2 render failed: " + last_lines(err)
+            out.append(rec)
+            continue
+        log("scaling %s %s %dx%d (load %.2f)" % (axis, name, size, size, os.getloadavg()[0]))
+        rc, o, err, _ = run([a.vol2, "bench"] + common + ["--view", cam, "--frames", str(a.scale_frames - 1),
+                                                          "--orbit-step", str(a.orbit_step)], 1800)
+        js = [json.loads(l) for l in o.splitlines() if l.startswith("{")] if rc == 0 else []
+        if js:
+            rec["vol2_ms"] = js[-1]["ms_median"]  # through the pipeline, as in the main table
+            rec["vol2_peak_rss_mib"] = js[-1].get("peak_rss_mib")
+            rec["vol2_render_bytes_per_voxel"] = next(
+                (j["render_bytes_per_voxel"] for j in js if "render_bytes_per_voxel" in j), None)
+        else:
+            rec["error"] = "vol2 bench failed: " + last_lines(err)
+        rc, o, err, _ = run(["/usr/bin/python3", PEER] + pin + [
+            "--mapper", "fixed", "--mode", "composite", "--sample-distance", "1", "--threads", str(a.threads),
+            "--size", str(size), str(size), "--frames", str(a.scale_frames), "--step", str(a.orbit_step),
+            "--view", cam], 1800)
+        m = re.search(r"^frames=(\d+) median_s=([0-9.]+)", o, re.M)
+        if m:
+            rec["vtk_ms"] = 1000 * float(m.group(2))
+        else:
+            rec["vtk_error"] = last_lines(err + o)
+        rec["load1"] = os.getloadavg()[0]
+        out.append(rec)
+    return out
+
+
+def scaling_table(rows):
+    h = ("| grows | volume | image | VOL2 ms | VTK ms | ratio VTK/VOL2 | VOL2 render bytes/voxel "
+         "| VOL2 peak RSS (MiB) |")
+    lines = [h, "|" + "---|" * (h.count("|") - 1)]
+    for r in rows:
+        n = int(round(r["voxels"] ** (1 / 3)))
+        ratio = r["vtk_ms"] / r["vol2_ms"] if r.get("vtk_ms") and r.get("vol2_ms") else None
+        lines.append("| %s | %d^3 | %d^2 | %s | %s | %s | %s | %s |" % (
+            r["axis"], n, r["size"], fmt(r.get("vol2_ms")), fmt(r.get("vtk_ms")), fmt(ratio, "%.2f"),
+            fmt(r.get("vol2_render_bytes_per_voxel"), "%.2f"), fmt(r.get("vol2_peak_rss_mib"), "%.0f")))
+    return "\n".join(lines)
+
+
+def scaling_plot(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, axis, key, label in ((axes[0], "image", "pixels", "pixels (ml256, dvr)"),
+                                 (axes[1], "volume", "voxels", "voxels (Marschner-Lobb N^3, dvr, 512x512)")):
+        sel = [r for r in rows if r["axis"] == axis]
+        for who, style in (("vol2", "o-"), ("vtk", "s--")):
+            pts = [(r[key], r[who + "_ms"]) for r in sel if r.get(who + "_ms")]
+            if pts:
+                ax.loglog(*zip(*pts), style, label="VOL2" if who == "vol2" else "VTK fixed-point")
+        ax.set_xlabel(label)
+        ax.set_ylabel("median frame time (ms)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.suptitle("Frame time as the work grows (2 threads each, step 1 voxel)")
+    fig.tight_layout()
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    fig.savefig(path, dpi=90)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true",
@@ -487,6 +624,15 @@ def main():
                         "would then change or remove the binary under the benchmark)")
     p.add_argument("--work", default="/tmp/vol2-bench", help="volumes, cameras, images (not the repo)")
     p.add_argument("--jsonl", default=None, help="JSON lines output (default WORK/compare.jsonl)")
+    p.add_argument("--no-ttq", action="store_true", help="skip time to quality and the 16:4 interaction level")
+    p.add_argument("--ttq-frames", type=int, default=3, help="orbit frames per level of the time-to-quality run")
+    p.add_argument("--ttq-db", type=float, default=40.0, help="PSNR the time to quality aims at")
+    p.add_argument("--no-scaling", action="store_true", help="skip frame time against image and volume size")
+    p.add_argument("--scale-sizes", default="256,512,1024,2048", help="image sides of the scaling run")
+    p.add_argument("--scale-volumes", default="64,128,256,512", help="Marschner-Lobb sides of the scaling run")
+    p.add_argument("--scale-frames", type=int, default=6, help="orbit frames per scaling run (peer count)")
+    p.add_argument("--plot", default=os.path.join(REPO, "docs", "img", "scaling.png"),
+                   help="the scaling plot (log-log)")
     a = p.parse_args()
     if a.quick:
         a.cases = a.cases or "ironProt,ml256"
@@ -512,8 +658,7 @@ def main():
     for m in modes:
         if m not in MODES:
             sys.exit("unknown mode %s (%s)" % (m, ",".join(MODES)))
-    if any(n in ("ml256", "blobs256") for n in names):
-        ensure_synthetic(a.work)
+    ensure_synthetic(a.work, names)
     t0 = time.time()
     work = []
     for n in names:
@@ -538,13 +683,40 @@ def main():
             v = c.time_vol2(rnd)
             t = c.time_peer(rnd)
             c.rec["rounds"].append({"round": rnd, "vol2": v, "vtk": t})
+    if not a.no_ttq:
+        for c in work:
+            if getattr(c, "ok", False) and c.mode in ("dvr", "dvr-shaded", "mip"):
+                log("time to quality %s (load %.2f)" % (c.tag, os.getloadavg()[0]))
+                c.time_to_quality()
+    scale = []
+    if not a.no_scaling:
+        a.scale_sizes = [int(x) for x in a.scale_sizes.split(",")]
+        a.scale_volumes = [int(x) for x in a.scale_volumes.split(",")]
+        scale = scaling(a)
+        if any(r.get("vol2_ms") or r.get("vtk_ms") for r in scale):
+            scaling_plot(scale, a.plot)
     recs = [c.summarize() for c in work]
     stamp = datetime.datetime.now().isoformat(timespec="seconds")
     with open(a.jsonl, "w") as f:
         for r in recs:
             r["date"] = stamp
             f.write(json.dumps(r) + "\n")
+        for r in scale:
+            r["date"] = stamp
+            f.write(json.dumps(r) + "\n")
     print(table(recs))
+    if any(r.get("ttq") for r in recs):
+        print()
+        print("### Time to quality and interaction (through the pipeline)")
+        print()
+        print(ttq_table(recs))
+    if scale:
+        print()
+        print("### Cost as the work grows (dvr, default ramp, step 1 voxel)")
+        print()
+        print("![frame time against image and volume size](../docs/img/%s)" % os.path.basename(a.plot))
+        print()
+        print(scaling_table(scale))
     errs = [(r["case"], r["mode"], e) for r in recs for e in r["errors"]]
     if errs:
         print()
