@@ -144,6 +144,16 @@ dirty=$(git status --porcelain -- src include CMakeLists.txt cmake | wc -l)
   echo "  shows they render the same thing). Images are in \`$WORK\` (\`sbs_<case>_<mode>.png\`: VOL2 | VTK"
   echo "  | 4x |difference|)."
   echo
+  echo "* Time to quality (second table): \`vol2 bench --levels --refine 16:1\` renders each refinement level through"
+  echo "  the whole pipeline over the same orbit (every sample, or adaptive from 16-pixel squares, full or"
+  echo "  partial subdivision) and its PSNR against the converged full-resolution image of each view; the"
+  echo "  time to 40 dB is the quickest level at or above 40 dB, against VTK's full-resolution frame. The"
+  echo "  16:4 column is the level a viewer shows while the view moves (adaptive from 16 down to 4 pixels)."
+  echo "* Cost as the work grows (third table and plot): dvr with the default ramp on Marschner-Lobb volumes,"
+  echo "  image 256^2..2048^2 on the 256^3 volume and volume 64^3..512^3 at 512x512, both renderers, 6"
+  echo "  orbiting frames each; \`render bytes/voxel\` is what VOL2's renderer holds per voxel (codes, normals,"
+  echo "  macrocells), the peak RSS is the whole process (the volume as read, the pipeline's copies included)."
+  echo
   echo "## Results"
   echo
   echo "$table"

@@ -18,35 +18,43 @@ template <class T> const T* codesOf(const RenderField& f);
 template <> inline const std::uint8_t* codesOf<std::uint8_t>(const RenderField& f) { return f.codes8(); }
 template <> inline const std::uint16_t* codesOf<std::uint16_t>(const RenderField& f) { return f.codes16(); }
 
-// Incremental traversal of the macrocell grid along a ray (Amanatides & Woo).
+// Incremental traversal of the macrocell grid along a ray (Amanatides & Woo),
+// keeping the cell's index into the grid and, per axis, how many cells are
+// left before the ray leaves the grid.
 struct CellWalk {
-  glm::ivec3 cell, stepSign;
-  glm::vec3 tNext, tDelta;  // world t of the next boundary per axis; t per cell
-  glm::ivec3 cells;
+  float tNext[3], tDelta[3];  // world t of the next boundary per axis; t per cell
+  std::ptrdiff_t stride[3];   // index change of a step along each axis
+  int left[3];                // steps left inside the grid along each axis
+  std::size_t index;          // Macrocells::index of the current cell
 
-  CellWalk(const RayWalk& w, glm::vec3 start, glm::ivec3 gridCells) : cells(gridCells) {
+  CellWalk(const RayWalk& w, glm::vec3 start, const Macrocells& grid) {
     constexpr float c = float(Macrocells::kCell);
-    cell = glm::min(glm::ivec3(start / c), cells - 1);
+    const glm::ivec3 cells = grid.cells;
+    const glm::ivec3 cell = glm::min(glm::ivec3(start / c), cells - 1);
+    const std::ptrdiff_t axisStride[3] = {1, cells.x, std::ptrdiff_t(cells.x) * cells.y};
+    index = grid.index(cell.x, cell.y, cell.z);
     for (int a = 0; a < 3; ++a) {
       float d = w.direction[a];
       if (d > 0) {
-        stepSign[a] = 1, tDelta[a] = c / d;
+        stride[a] = axisStride[a], left[a] = cells[a] - 1 - cell[a], tDelta[a] = c / d;
         tNext[a] = (float(cell[a] + 1) * c - w.origin[a]) / d;
       } else if (d < 0) {
-        stepSign[a] = -1, tDelta[a] = -c / d;
+        stride[a] = -axisStride[a], left[a] = cell[a], tDelta[a] = -c / d;
         tNext[a] = (float(cell[a]) * c - w.origin[a]) / d;
       } else {
-        stepSign[a] = 0, tDelta[a] = tNext[a] = std::numeric_limits<float>::infinity();
+        stride[a] = 0, left[a] = std::numeric_limits<int>::max();
+        tDelta[a] = tNext[a] = std::numeric_limits<float>::infinity();
       }
     }
   }
-  float exitT() const { return std::min({tNext.x, tNext.y, tNext.z}); }
+  float exitT() const { return std::min({tNext[0], tNext[1], tNext[2]}); }
   // false once the ray has left the grid
   bool advance() {
-    int a = tNext.x < tNext.y ? (tNext.x < tNext.z ? 0 : 2) : (tNext.y < tNext.z ? 1 : 2);
-    cell[a] += stepSign[a];
+    int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
+    if (left[a]-- == 0) return false;
+    index = std::size_t(std::ptrdiff_t(index) + stride[a]);
     tNext[a] += tDelta[a];
-    return cell[a] >= 0 && cell[a] < cells[a];
+    return true;
   }
 };
 
@@ -75,7 +83,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   };
 
   const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step};
-  CellWalk cw(w, glm::clamp(w.at(w.first), glm::vec3(0), maxPos), grid.cells);
+  CellWalk cw(w, glm::clamp(w.at(w.first), glm::vec3(0), maxPos), grid);
   const float invStep = 1.0f / w.step;  // a multiply per cell instead of a divide
   bool resumed = true;  // the sample before k was not taken
   int k = w.first;
@@ -87,7 +95,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
     int end = inGrid ? std::clamp(int(std::ceil(cw.exitT() * invStep)), k, w.last + 1) : w.last + 1;
     bool advanced = false;  // cw is already at the cell after the run
     if (end > k) {
-      std::size_t ci = grid.index(cw.cell.x, cw.cell.y, cw.cell.z);
+      std::size_t ci = cw.index;
       if (inGrid && skipped(ci)) {
         if constexpr (Core::kNeedsPrevious) {
           // a crossing may lie between the last sample taken and this cell's first
@@ -119,7 +127,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
               end = w.last + 1;
               break;
             }
-            if (skipped(grid.index(cw.cell.x, cw.cell.y, cw.cell.z))) break;
+            if (skipped(cw.index)) break;
             end = std::clamp(int(std::ceil(cw.exitT() * invStep)), end, w.last + 1);
           }
         }
