@@ -12,6 +12,7 @@
 #include "render/frame_geometry.h"
 #include "render/ray_walk.h"
 #include "render/render_field.h"
+#include "render/simd.h"
 #include "render/trilinear.h"
 #include "vol2/camera.h"
 #include "vol2/render_options.h"
@@ -20,6 +21,7 @@
 namespace vol2 {
 
 class PreparedFrame;
+struct CoreEntry;
 
 using CastFunction = RaySegment (*)(const PreparedFrame&, const RayWalk&, RenderStats&);
 
@@ -84,11 +86,14 @@ class PreparedFrame {
   CastFunction castFn;
   Compositing compositing;
   std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none
+  simd::RunFn simdRun = nullptr;  // the mode's AVX2 kernel for runs of samples, if any and enabled
+  simd::FrameData simdFrame{};
 
  private:
   void bakeLut();
   void bakeShadingTable(bool needed);
   void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));
+  void chooseSimd(const CoreEntry& core);
   std::vector<std::uint8_t> cellActive_;
   std::vector<int> opaqueBins_;  // prefix count of LUT bins with opacity > 0
  public:

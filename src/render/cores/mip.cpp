@@ -15,6 +15,7 @@ struct MipCore {
   static constexpr Compositing kCompositing = Compositing::Maximum;
   static constexpr bool kShaded = false;
   static constexpr bool kNeedsPrevious = false;
+  static constexpr bool kJudgesCellsPerRay = true;
 
   static bool cellActive(const PreparedFrame&, float, float) { return true; }
   // the paper's per-cell maximum: a cell below the ray's maximum cannot change it
@@ -30,6 +31,10 @@ struct MipCore {
   // A maximum has no depth to place geometry at: geometry only stops the ray
   // (what lies behind an opaque hit, or beyond a clipping plane, is not projected).
   static bool geometry(const PreparedFrame&, State&, const GeometryHit&) { return true; }
+  static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.mip16 : k.mip8; }
+  static simd::Accum toAccum(const State& s) { return {{0, 0, 0, 0}, s.depth, s.max}; }
+  static void fromAccum(State& s, const simd::Accum& a) { s.max = a.max, s.depth = a.depth; }
+
   static RaySegment finish(const PreparedFrame& f, const State& s) {
     if (s.max < 0) return {};
     RaySegment out;
