@@ -87,32 +87,10 @@ inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128 sample, float
   return alpha < F.termination;
 }
 
-template <bool Wide>
-int dvr(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
-  __m128 acc = _mm_loadu_ps(a.rgba);
-  const int first = k;
-  alignas(32) int bins[8];
-  for (; k < end; k += 8) {
-    Lanes L;
-    sampleLanes<Wide>(F, r, k, end, L);
-    __m256i bin = lutBins(F, L.value);
-    const int n = end - k < 8 ? end - k : 8;
-    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // adding zeros changes nothing
-    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
-    for (int j = 0; j < n; ++j) {
-      if (!over(F, a, acc, _mm_loadu_ps(F.lut + 4 * bins[j]), float(k + j) * r.step)) {
-        _mm_storeu_ps(a.rgba, acc);
-        done = true;
-        return k + j + 1 - first;
-      }
-    }
-  }
-  _mm_storeu_ps(a.rgba, acc);
-  return end - first;
-}
-
-template <bool Wide>
-int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
+// dvr, and with Shaded dvr-shaded: the rgb lit by the shading table's
+// diffuse and specular interpolated at the sample.
+template <bool Wide, bool Shaded>
+int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
   __m128 acc = _mm_loadu_ps(a.rgba);
   const int first = k;
   alignas(32) int bins[8];
@@ -121,10 +99,11 @@ int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool&
     Lanes L;
     sampleLanes<Wide>(F, r, k, end, L);
     __m256i bin = lutBins(F, L.value);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     const int n = end - k < 8 ? end - k : 8;
-    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // shade only what shows
-    {
+    // adding zeros changes nothing, and only what shows is shaded
+    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;
+    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
+    if constexpr (Shaded) {
       __m256 d[8], s[8];
       for (int c = 0; c < 8; ++c) {
         __m256i code = _mm256_and_si256(
@@ -137,13 +116,15 @@ int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool&
       _mm256_store_ps(specular, trilerp(s, L.fx, L.fy, L.fz));
     }
     for (int j = 0; j < n; ++j) {
-      __m128 e = _mm_loadu_ps(F.lut + 4 * bins[j]);
-      float ea = F.lut[4 * bins[j] + 3];
-      if (ea == 0) continue;  // shade only what shows
-      // rgb = e.rgb * (ambient + diffuse * light.x) + specular * light.y * e.a
-      __m128 lit = _mm_add_ps(_mm_mul_ps(e, _mm_set1_ps(F.ambient + F.diffuse * diffuse[j])),
-                              _mm_set1_ps(F.specular * specular[j] * ea));
-      __m128 sample = _mm_blend_ps(lit, e, 0x8);  // alpha stays e.a
+      __m128 sample = _mm_loadu_ps(F.lut + 4 * bins[j]);
+      if constexpr (Shaded) {
+        const float ea = F.lut[4 * bins[j] + 3];
+        if (ea == 0) continue;
+        // rgb = e.rgb * (ambient + diffuse * light.x) + specular * light.y * e.a
+        __m128 lit = _mm_add_ps(_mm_mul_ps(sample, _mm_set1_ps(F.ambient + F.diffuse * diffuse[j])),
+                                _mm_set1_ps(F.specular * specular[j] * ea));
+        sample = _mm_blend_ps(lit, sample, 0x8);  // alpha stays e.a
+      }
       if (!over(F, a, acc, sample, float(k + j) * r.step)) {
         _mm_storeu_ps(a.rgba, acc);
         done = true;
@@ -178,7 +159,8 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
   return end - first;
 }
 
-const Kernels kAvx2{&dvr<false>, &dvr<true>, &shaded<false>, &shaded<true>, &mip<false>, &mip<true>};
+const Kernels kAvx2{&composite<false, false>, &composite<true, false>, &composite<false, true>,
+                    &composite<true, true>,  &mip<false>,           &mip<true>};
 
 }  // namespace
 
