@@ -105,7 +105,8 @@ def ensure_synthetic(work, names=("ml256", "blobs256")):
         f = os.path.join(work, name + ".raw")
         if not (os.path.exists(f) and os.path.getsize(f) == n ** 3):
             log("generating", f)
-            subprocess.run(["/usr/bin/python3", GEN, m.group(1), str(n), f], check=True)
+            subprocess.run(["/usr/bin/python3", GEN, m.group(1), str(n), f], check=True,
+                           stdout=sys.stderr)  # stdout is the tables
 
 
 def read_png(path):
