@@ -11,7 +11,10 @@ namespace vol2::simd {
 // What a run reads, gathered once per frame.
 struct FrameData {
   const void* codes;  // 8- or 16-bit codes, padded so that a 4-byte read at any address stays inside
-  const std::uint32_t *offX, *offY, *offZ;  // BrickLayout's tables
+  // BrickLayout's tables as arithmetic, per axis: the address part of index i is
+  // (l / 8) * brickStride + (l % 8) * 8^axis with l = clamp(i, first, last) - first
+  int first[3], last[3];
+  int brickStride[3];
   const float* lut;                         // premultiplied rgba per bin, 4 floats
   float lutScale;
   const std::uint16_t* normals;  // padded like codes

@@ -14,7 +14,8 @@ namespace {
 constexpr float kInf = __builtin_inff();
 
 // Eight consecutive samples k..k+7: their values and the eight corner
-// addresses and fractions (for the shading table).
+// addresses and fractions (for the shading table). The addresses are
+// computed, not gathered from the offset tables: the same numbers.
 struct Lanes {
   __m256i at[8];
   __m256 fx, fy, fz;
@@ -42,13 +43,17 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
   __m256 py = _mm256_add_ps(_mm256_set1_ps(r.oy), _mm256_mul_ps(t, _mm256_set1_ps(r.dy)));
   __m256 pz = _mm256_add_ps(_mm256_set1_ps(r.oz), _mm256_mul_ps(t, _mm256_set1_ps(r.dz)));
   __m256i ix = _mm256_cvttps_epi32(px), iy = _mm256_cvttps_epi32(py), iz = _mm256_cvttps_epi32(pz);
-  const __m256i one = _mm256_set1_epi32(1);
-  auto table = [](const std::uint32_t* off, __m256i i) {
-    return _mm256_i32gather_epi32(reinterpret_cast<const int*>(off), i, 4);
+  const __m256i one = _mm256_set1_epi32(1), seven = _mm256_set1_epi32(7);
+  auto table = [&](int a, __m256i i) {  // BrickLayout's offset table of axis a at i
+    __m256i l = _mm256_sub_epi32(
+        _mm256_min_epi32(_mm256_max_epi32(i, _mm256_set1_epi32(F.first[a])), _mm256_set1_epi32(F.last[a])),
+        _mm256_set1_epi32(F.first[a]));
+    __m256i brick = _mm256_mullo_epi32(_mm256_srli_epi32(l, 3), _mm256_set1_epi32(F.brickStride[a]));
+    return _mm256_add_epi32(brick, _mm256_slli_epi32(_mm256_and_si256(l, seven), 3 * a));
   };
-  __m256i x0 = table(F.offX, ix), x1 = table(F.offX, _mm256_add_epi32(ix, one));
-  __m256i y0 = table(F.offY, iy), y1 = table(F.offY, _mm256_add_epi32(iy, one));
-  __m256i z0 = table(F.offZ, iz), z1 = table(F.offZ, _mm256_add_epi32(iz, one));
+  __m256i x0 = table(0, ix), x1 = table(0, _mm256_add_epi32(ix, one));
+  __m256i y0 = table(1, iy), y1 = table(1, _mm256_add_epi32(iy, one));
+  __m256i z0 = table(2, iz), z1 = table(2, _mm256_add_epi32(iz, one));
   __m256i y0z0 = _mm256_add_epi32(y0, z0), y1z0 = _mm256_add_epi32(y1, z0);
   __m256i y0z1 = _mm256_add_epi32(y0, z1), y1z1 = _mm256_add_epi32(y1, z1);
   // the order of cornersAt(): bit 0 = +x, bit 1 = +y, bit 2 = +z
