@@ -14,7 +14,8 @@ namespace {
 constexpr float kInf = __builtin_inff();
 
 // Eight consecutive samples k..k+7: their values and the eight corner
-// addresses and fractions (for the shading table).
+// addresses and fractions (for the shading table). The addresses are
+// computed, not gathered from the offset tables: the same numbers.
 struct Lanes {
   __m256i at[8];
   __m256 fx, fy, fz;
@@ -42,13 +43,17 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
   __m256 py = _mm256_add_ps(_mm256_set1_ps(r.oy), _mm256_mul_ps(t, _mm256_set1_ps(r.dy)));
   __m256 pz = _mm256_add_ps(_mm256_set1_ps(r.oz), _mm256_mul_ps(t, _mm256_set1_ps(r.dz)));
   __m256i ix = _mm256_cvttps_epi32(px), iy = _mm256_cvttps_epi32(py), iz = _mm256_cvttps_epi32(pz);
-  const __m256i one = _mm256_set1_epi32(1);
-  auto table = [](const std::uint32_t* off, __m256i i) {
-    return _mm256_i32gather_epi32(reinterpret_cast<const int*>(off), i, 4);
+  const __m256i one = _mm256_set1_epi32(1), seven = _mm256_set1_epi32(7);
+  auto table = [&](int a, __m256i i) {  // BrickLayout's offset table of axis a at i
+    __m256i l = _mm256_sub_epi32(
+        _mm256_min_epi32(_mm256_max_epi32(i, _mm256_set1_epi32(F.first[a])), _mm256_set1_epi32(F.last[a])),
+        _mm256_set1_epi32(F.first[a]));
+    __m256i brick = _mm256_mullo_epi32(_mm256_srli_epi32(l, 3), _mm256_set1_epi32(F.brickStride[a]));
+    return _mm256_add_epi32(brick, _mm256_slli_epi32(_mm256_and_si256(l, seven), 3 * a));
   };
-  __m256i x0 = table(F.offX, ix), x1 = table(F.offX, _mm256_add_epi32(ix, one));
-  __m256i y0 = table(F.offY, iy), y1 = table(F.offY, _mm256_add_epi32(iy, one));
-  __m256i z0 = table(F.offZ, iz), z1 = table(F.offZ, _mm256_add_epi32(iz, one));
+  __m256i x0 = table(0, ix), x1 = table(0, _mm256_add_epi32(ix, one));
+  __m256i y0 = table(1, iy), y1 = table(1, _mm256_add_epi32(iy, one));
+  __m256i z0 = table(2, iz), z1 = table(2, _mm256_add_epi32(iz, one));
   __m256i y0z0 = _mm256_add_epi32(y0, z0), y1z0 = _mm256_add_epi32(y1, z0);
   __m256i y0z1 = _mm256_add_epi32(y0, z1), y1z1 = _mm256_add_epi32(y1, z1);
   // the order of cornersAt(): bit 0 = +x, bit 1 = +y, bit 2 = +z
@@ -87,32 +92,10 @@ inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128 sample, float
   return alpha < F.termination;
 }
 
-template <bool Wide>
-int dvr(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
-  __m128 acc = _mm_loadu_ps(a.rgba);
-  const int first = k;
-  alignas(32) int bins[8];
-  for (; k < end; k += 8) {
-    Lanes L;
-    sampleLanes<Wide>(F, r, k, end, L);
-    __m256i bin = lutBins(F, L.value);
-    const int n = end - k < 8 ? end - k : 8;
-    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // adding zeros changes nothing
-    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
-    for (int j = 0; j < n; ++j) {
-      if (!over(F, a, acc, _mm_loadu_ps(F.lut + 4 * bins[j]), float(k + j) * r.step)) {
-        _mm_storeu_ps(a.rgba, acc);
-        done = true;
-        return k + j + 1 - first;
-      }
-    }
-  }
-  _mm_storeu_ps(a.rgba, acc);
-  return end - first;
-}
-
-template <bool Wide>
-int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
+// dvr, and with Shaded dvr-shaded: the rgb lit by the shading table's
+// diffuse and specular interpolated at the sample.
+template <bool Wide, bool Shaded>
+int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
   __m128 acc = _mm_loadu_ps(a.rgba);
   const int first = k;
   alignas(32) int bins[8];
@@ -121,10 +104,11 @@ int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool&
     Lanes L;
     sampleLanes<Wide>(F, r, k, end, L);
     __m256i bin = lutBins(F, L.value);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     const int n = end - k < 8 ? end - k : 8;
-    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;  // shade only what shows
-    {
+    // adding zeros changes nothing, and only what shows is shaded
+    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;
+    _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
+    if constexpr (Shaded) {
       __m256 d[8], s[8];
       for (int c = 0; c < 8; ++c) {
         __m256i code = _mm256_and_si256(
@@ -137,13 +121,15 @@ int shaded(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool&
       _mm256_store_ps(specular, trilerp(s, L.fx, L.fy, L.fz));
     }
     for (int j = 0; j < n; ++j) {
-      __m128 e = _mm_loadu_ps(F.lut + 4 * bins[j]);
-      float ea = F.lut[4 * bins[j] + 3];
-      if (ea == 0) continue;  // shade only what shows
-      // rgb = e.rgb * (ambient + diffuse * light.x) + specular * light.y * e.a
-      __m128 lit = _mm_add_ps(_mm_mul_ps(e, _mm_set1_ps(F.ambient + F.diffuse * diffuse[j])),
-                              _mm_set1_ps(F.specular * specular[j] * ea));
-      __m128 sample = _mm_blend_ps(lit, e, 0x8);  // alpha stays e.a
+      __m128 sample = _mm_loadu_ps(F.lut + 4 * bins[j]);
+      if constexpr (Shaded) {
+        const float ea = F.lut[4 * bins[j] + 3];
+        if (ea == 0) continue;
+        // rgb = e.rgb * (ambient + diffuse * light.x) + specular * light.y * e.a
+        __m128 lit = _mm_add_ps(_mm_mul_ps(sample, _mm_set1_ps(F.ambient + F.diffuse * diffuse[j])),
+                                _mm_set1_ps(F.specular * specular[j] * ea));
+        sample = _mm_blend_ps(lit, sample, 0x8);  // alpha stays e.a
+      }
       if (!over(F, a, acc, sample, float(k + j) * r.step)) {
         _mm_storeu_ps(a.rgba, acc);
         done = true;
@@ -178,7 +164,8 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
   return end - first;
 }
 
-const Kernels kAvx2{&dvr<false>, &dvr<true>, &shaded<false>, &shaded<true>, &mip<false>, &mip<true>};
+const Kernels kAvx2{&composite<false, false>, &composite<true, false>, &composite<false, true>,
+                    &composite<true, true>,  &mip<false>,           &mip<true>};
 
 }  // namespace
 
