@@ -19,6 +19,11 @@ TEST(Wire, AFrameDescriptionSurvivesTheTrip) {
   m.spec.options.isos = {{100, {1, 0, 0}, 0.5f}, {300, {0, 1, 0}, 1}};
   m.spec.options.lights = {{{1, 0, 0}, 0.5f}, {{0, 1, 1}, 0.7f}};
   m.spec.options.earlyTermination = false;
+  m.spec.options.simd = false;
+  m.spec.options.geometry.meshes = {{"m", {{0, 0, 0}, {1, 0, 0}, {0, 2, 0}}, {{0, 1, 2}}, {1, 0, 0}, 0.5f}};
+  m.spec.options.geometry.cut.enabled = true;
+  m.spec.options.geometry.cut.normal = {0, 0.6, 0.8};
+  m.spec.options.geometry.cut.contours.values = {1, 2, 3, 4};
   m.spec.spacing = 8;
   m.spec.balance = Balance::Rows;
   m.spec.bypass = std::uint8_t(Stage::Compositors);
@@ -37,6 +42,13 @@ TEST(Wire, AFrameDescriptionSurvivesTheTrip) {
   EXPECT_EQ(r.spec.options.isos[1].value, 300);
   EXPECT_EQ(r.spec.options.lights[1].intensity, 0.7f);
   EXPECT_FALSE(r.spec.options.earlyTermination);
+  EXPECT_FALSE(r.spec.options.simd);
+  ASSERT_EQ(r.spec.options.geometry.meshes.size(), 1u);
+  EXPECT_EQ(r.spec.options.geometry.meshes[0].vertices[2], glm::vec3(0, 2, 0));
+  EXPECT_EQ(r.spec.options.geometry.meshes[0].opacity, 0.5f);
+  EXPECT_TRUE(r.spec.options.geometry.cut.enabled);
+  EXPECT_EQ(r.spec.options.geometry.cut.normal, glm::dvec3(0, 0.6, 0.8));
+  EXPECT_EQ(r.spec.options.geometry.cut.contours.values.size(), 4u);
   EXPECT_EQ(r.spec.spacing, 8);
   EXPECT_EQ(r.spec.balance, Balance::Rows);
   EXPECT_TRUE(r.spec.bypassed(Stage::Compositors));

@@ -101,13 +101,7 @@ LineSpec lineSpec(const std::string& spec) {
   if (parts.empty() || parts[0].empty() || parts.size() > 3)
     throw InputError("--lines", "expected FILE[:colour[:width]], got '" + spec + "'");
   LineSpec s{parts[0], {}, {}};
-  if (parts.size() > 1 && !parts[1].empty()) {
-    try {
-      s.color = parseColour(parts[1]);
-    } catch (const InputError& e) {
-      throw InputError("--lines", e.reason());
-    }
-  }
+  if (parts.size() > 1 && !parts[1].empty()) s.color = parseColour(parts[1], "--lines");
   if (parts.size() > 2) {
     double w = Args::parseNumber("--lines", parts[2]);
     if (!(w > 0 && w <= 64)) throw InputError("--lines", "width must be between 0 and 64 pixels, got '" + parts[2] + "'");
@@ -423,7 +417,6 @@ RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std
   if (cl.box) o.geometry.lines.push_back(volumeOutline(v));
   return o;
 }
-
 
 Camera cameraFor(const CommandLine& cl, const Volume& v) {
   if (!cl.viewFile.empty()) return readCamera(cl.viewFile);

@@ -1,7 +1,6 @@
 // readLines: polylines from a text file of points (io.h), or the line
 // elements (`l`) of an OBJ file. Every failure names the file, the line and
 // the reason.
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -99,13 +98,6 @@ class LineParser {
   int lineNumber_ = 0;
 };
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  if (s.size() < suffix.size()) return false;
-  for (std::size_t i = 0; i < suffix.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i]) return false;
-  return true;
-}
-
 }  // namespace
 
 LineSet readLines(const std::string& path) {
@@ -115,7 +107,8 @@ LineSet readLines(const std::string& path) {
   LineSet set;
   set.name = path;
   LineParser parser(path);
-  const bool obj = endsWith(path, ".obj");
+  const std::string lower = io::lowercase(path);
+  const bool obj = lower.size() >= 4 && lower.compare(lower.size() - 4, 4, ".obj") == 0;
   if (obj) parser.readObj(in, set);
   else parser.readPolylines(in, set);
   if (in.bad()) throw InputError(path, "cannot read");

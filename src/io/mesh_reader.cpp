@@ -23,8 +23,7 @@ namespace {
 constexpr unsigned kSteps = aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_SortByPType;
 
 std::string extensionOf(const std::string& name) {
-  std::string ext = std::filesystem::path(name).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::string ext = io::lowercase(std::filesystem::path(name).extension().string());
   return ext.empty() ? ext : ext.substr(1);
 }
 

@@ -123,7 +123,7 @@ class LineRaster {
 
   void fragment(std::size_t i, double coverage, float distance) {
     // behind the first surface; a fully transparent pixel hides nothing
-    // whatever its depth (MIP records one for every ray)
+    // whatever its depth
     if (!(distance < depth_[i]) && rgba_[i].a > 0) return;
     if (setCoverage_[i] == 0) setTouched_.push_back(i);
     setCoverage_[i] = std::max(setCoverage_[i], float(coverage));

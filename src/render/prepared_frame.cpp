@@ -55,11 +55,8 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdRun = core.simdRun(*k, field.wide());
   const BrickLayout& L = field.layout();
   simdFrame.codes = field.wide() ? static_cast<const void*>(field.codes16()) : field.codes8();
-  const glm::ivec3 bricks = (L.last - L.first + 1 + BrickLayout::kBrick - 1) / BrickLayout::kBrick;
-  const int brickVoxels = BrickLayout::kBrick * BrickLayout::kBrick * BrickLayout::kBrick;
-  const int brickStride[3] = {brickVoxels, brickVoxels * bricks.x, brickVoxels * bricks.x * bricks.y};
   for (int a = 0; a < 3; ++a)
-    simdFrame.first[a] = L.first[a], simdFrame.last[a] = L.last[a], simdFrame.brickStride[a] = brickStride[a];
+    simdFrame.first[a] = L.first[a], simdFrame.last[a] = L.last[a], simdFrame.brickStride[a] = L.brickStride[a];
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
   simdFrame.normals = field.normals();

@@ -33,9 +33,10 @@ BrickLayout::BrickLayout(glm::ivec3 d, glm::ivec3 f, glm::ivec3 l) : dims(d), fi
   size = brickVoxels * bricks.x * bricks.y * bricks.z;
   if (size > std::numeric_limits<std::uint32_t>::max())
     throw InputError("volume", "too large for one node (more than 4 G voxels); use slabs");
-  offX = brickAxis(d.x, f.x, l.x, 1, brickVoxels);
-  offY = brickAxis(d.y, f.y, l.y, b, brickVoxels * bricks.x);
-  offZ = brickAxis(d.z, f.z, l.z, b * b, brickVoxels * bricks.x * bricks.y);
+  brickStride = glm::ivec3(brickVoxels, brickVoxels * bricks.x, brickVoxels * bricks.x * bricks.y);
+  offX = brickAxis(d.x, f.x, l.x, 1, std::size_t(brickStride.x));
+  offY = brickAxis(d.y, f.y, l.y, b, std::size_t(brickStride.y));
+  offZ = brickAxis(d.z, f.z, l.z, b * b, std::size_t(brickStride.z));
 }
 
 // The stored box of a slab: its voxels and the ghost layer around them.

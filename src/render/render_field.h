@@ -27,6 +27,7 @@ struct BrickLayout {
   glm::ivec3 dims{0};         // of the full volume
   glm::ivec3 first{0}, last{0};  // the stored box, inclusive
   std::vector<std::uint32_t> offX, offY, offZ;
+  glm::ivec3 brickStride{0};  // address step from one brick to the next along each axis
   std::size_t size = 0;  // addresses in use, including brick padding
 
   BrickLayout(glm::ivec3 dims, glm::ivec3 first, glm::ivec3 last);

@@ -57,7 +57,6 @@ TriangleMesh meshFromUpload(const nlohmann::json& m, const ServerLimits& limits,
   } catch (const InputError& e) {
     throw ProtocolError(e.what());
   }
-  if (mesh.triangles.empty()) throw ProtocolError(name + ": holds no triangle");
   if (mesh.triangles.size() > limits.maxTriangles)
     throw ProtocolError(name + ": " + std::to_string(mesh.triangles.size()) + " triangles, more than this server takes (" +
                         std::to_string(limits.maxTriangles) + ")");
