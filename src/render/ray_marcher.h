@@ -63,6 +63,10 @@ struct CellWalk {
 template <class Core>
 constexpr bool kJudgesCellsPerRay = requires { requires Core::kJudgesCellsPerRay; };
 
+// Samples a joined run of cells reaches before it is taken: long enough to
+// amortise a run's setup, short enough that early termination wastes little.
+constexpr int kJoinedRun = 32;
+
 template <class Core, class T>
 RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& stats) {
   typename Core::State s{};
@@ -134,8 +138,10 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
         resumed = false;
         if constexpr (!Core::kNeedsPrevious && !kJudgesCellsPerRay<Core>) {
           // the cells after this one that are sampled too join its run (not
-          // on a ray with geometry, whose runs end at its hits)
-          while (inGrid && end <= w.last && !w.hits) {
+          // on a ray with geometry, whose runs end at its hits), up to a
+          // run of kJoinedRun samples: a ray that turns opaque early would
+          // otherwise walk all its cells for nothing
+          while (inGrid && end <= w.last && end - k < kJoinedRun && !w.hits) {
             advanced = true;
             if (!(inGrid = cw.advance())) {
               end = w.last + 1;

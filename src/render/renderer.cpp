@@ -123,7 +123,7 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
   int tilesX = (options.width + kTile - 1) / kTile, tilesY = (options.height + kTile - 1) / kTile;
   std::vector<RenderStats> perThread(threadCount(options.threads));
   parallelFor(tilesX * tilesY, options.threads, [&](int tile, unsigned worker) {
-    RenderStats& st = perThread[worker];
+    RenderStats st;  // on this thread's stack: the workers' counters share no cache line
     int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;
     std::vector<std::uint32_t> triangles;
     if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + kTile, y0 + kTile);
@@ -134,6 +134,7 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
         img.rgba[i] = s.rgba;
         img.depth[i] = s.depth;
       }
+    perThread[worker] += st;
   });
   drawLines(img, camera, options.geometry.lines);  // as the resampler does
   if (stats) {
