@@ -224,13 +224,17 @@ TEST(EarlyTermination, SameImageFewerSamples) {
 
 // The eight-at-a-time kernels do the scalar code's float operations in the
 // same order: the image, the depths and the work must be the same exactly,
-// for 8- and 16-bit codes, a dense and a sparse volume, each mode that has one.
+// for 8- and 16-bit codes, a dense and a sparse volume, each mode that has one,
+// the whole volume and a slab across x (whose stored box begins and ends
+// inside the rows: the kernels read each x pair at once, through the aprons).
 TEST(Simd, SameImageBitForBit) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
   for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
-    for (int which = 0; which < 2; ++which) {
-      Volume v = which == 0 ? test::marschnerLobbVolume(40, type) : blobWithEmptyMargins(type);
-      Renderer r(v);
+    for (int which = 0; which < 3; ++which) {
+      Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
+      Slab slab;
+      if (which == 2) slab.axis = 0, slab.begin = 13, slab.end = 27;
+      Renderer r(v, slab);
       Camera cam = Camera::fit(v, 25, 15);
       auto [lo, hi] = v.storedRange();
       for (const char* mode : {"dvr", "dvr-shaded", "mip"}) {

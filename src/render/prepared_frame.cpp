@@ -55,8 +55,10 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdRun = core.simdRun(*k, field.wide());
   const BrickLayout& L = field.layout();
   simdFrame.codes = field.wide() ? static_cast<const void*>(field.codes16()) : field.codes8();
-  for (int a = 0; a < 3; ++a)
-    simdFrame.first[a] = L.first[a], simdFrame.last[a] = L.last[a], simdFrame.brickStride[a] = L.brickStride[a];
+  for (int a = 0; a < 3; ++a) {
+    simdFrame.first[a] = L.first[a], simdFrame.last[a] = L.last[a];
+    simdFrame.brickStride[a] = L.brickStride[a], simdFrame.voxelStride[a] = L.voxelStride[a];
+  }
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
   simdFrame.normals = field.normals();

@@ -29,14 +29,15 @@ static std::vector<std::uint32_t> brickAxis(int n, int first, int last, std::siz
 BrickLayout::BrickLayout(glm::ivec3 d, glm::ivec3 f, glm::ivec3 l) : dims(d), first(f), last(l) {
   constexpr std::size_t b = kBrick;
   glm::ivec3 bricks = (l - f + 1 + kBrick - 1) / kBrick;
-  std::size_t brickVoxels = b * b * b;
-  size = brickVoxels * bricks.x * bricks.y * bricks.z;
+  std::size_t brickSlots = kRow * b * b;
+  size = brickSlots * bricks.x * bricks.y * bricks.z;
   if (size > std::numeric_limits<std::uint32_t>::max())
     throw InputError("volume", "too large for one node (more than 4 G voxels); use slabs");
-  brickStride = glm::ivec3(brickVoxels, brickVoxels * bricks.x, brickVoxels * bricks.x * bricks.y);
-  offX = brickAxis(d.x, f.x, l.x, 1, std::size_t(brickStride.x));
-  offY = brickAxis(d.y, f.y, l.y, b, std::size_t(brickStride.y));
-  offZ = brickAxis(d.z, f.z, l.z, b * b, std::size_t(brickStride.z));
+  brickStride = glm::ivec3(brickSlots, brickSlots * bricks.x, brickSlots * bricks.x * bricks.y);
+  voxelStride = glm::ivec3(1, kRow, kRow * b);
+  offX = brickAxis(d.x, f.x, l.x, std::size_t(voxelStride.x), std::size_t(brickStride.x));
+  offY = brickAxis(d.y, f.y, l.y, std::size_t(voxelStride.y), std::size_t(brickStride.y));
+  offZ = brickAxis(d.z, f.z, l.z, std::size_t(voxelStride.z), std::size_t(brickStride.z));
 }
 
 // The stored box of a slab: its voxels and the ghost layer around them.
@@ -74,7 +75,12 @@ RenderField::RenderField(const Volume& v, const Slab& slab)
   } else {
     quantize(v, codes16_);
   }
+  if (wide())
+    fillAprons(codes16_);
+  else
+    fillAprons(codes8_);
   buildNormals();
+  fillAprons(normals_);
   buildMacrocells();
 }
 
@@ -103,6 +109,17 @@ void RenderField::quantize(const Volume& v, std::vector<T>& out) {
     int z = f.z + dz;
     for (int y = f.y; y <= l.y; ++y)
       for (int x = f.x; x <= l.x; ++x) out[layout_.address(x, y, z)] = code(v.index(x, y, z));
+  });
+}
+
+template <class T>
+void RenderField::fillAprons(std::vector<T>& slots) const {
+  const BrickLayout& L = layout_;
+  parallelFor(L.last.z - L.first.z + 1, 0, [&](int dz, unsigned) {
+    int z = L.first.z + dz;
+    for (int y = L.first.y; y <= L.last.y; ++y)
+      for (int x = L.first.x; x <= L.last.x; ++x)
+        if (L.apronAfter(x)) slots[L.address(x, y, z) + 1] = slots[L.address(std::min(x + 1, L.last.x), y, z)];
   });
 }
 

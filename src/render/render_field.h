@@ -16,6 +16,10 @@ namespace vol2 {
 
 // Bricks of kBrick^3 voxels, each stored contiguously, make a ray's eight
 // voxel reads and its neighbours' land in few cache lines whatever the view.
+// Each brick row along x has one more slot, an apron repeating the next
+// voxel along x (the next brick's first, or the row's last voxel again past
+// the end), so that a voxel's +x neighbour is always the next address: one
+// two-voxel read gets both x corners of a trilinear sample (simd.h).
 // The address of voxel (x,y,z) is offX[x] + offY[y] + offZ[z]. The tables
 // are indexed by the full volume's voxel index, so that a slab that stores
 // only the box [first, last] is addressed exactly like the whole volume
@@ -24,15 +28,20 @@ namespace vol2 {
 // is itself (trilinear reads never leave the volume).
 struct BrickLayout {
   static constexpr int kBrick = 8;
+  static constexpr int kRow = kBrick + 1;  // slots of a brick row: its voxels and the apron
   glm::ivec3 dims{0};         // of the full volume
   glm::ivec3 first{0}, last{0};  // the stored box, inclusive
   std::vector<std::uint32_t> offX, offY, offZ;
   glm::ivec3 brickStride{0};  // address step from one brick to the next along each axis
-  std::size_t size = 0;  // addresses in use, including brick padding
+  glm::ivec3 voxelStride{0};  // address step from one voxel to the next inside a brick
+  std::size_t size = 0;  // addresses in use, including aprons and brick padding
 
   BrickLayout(glm::ivec3 dims, glm::ivec3 first, glm::ivec3 last);
   BrickLayout() = default;
   std::size_t address(int x, int y, int z) const { return std::size_t(offX[x]) + offY[y] + offZ[z]; }
+  // The slot after voxel x of a row that is not x+1's own: the apron of
+  // x's brick, or the padding after the row's last voxel (x == last.x).
+  bool apronAfter(int x) const { return x == last.x || (x - first.x) % kBrick == kBrick - 1; }
 };
 
 // The macrocell grid: cells of kCell^3 voxels; a cell's min/max covers every
@@ -81,6 +90,7 @@ class RenderField {
  private:
   template <class T> void quantize(const Volume& v, std::vector<T>& out);
   void buildNormals();
+  template <class T> void fillAprons(std::vector<T>& slots) const;
   void buildMacrocells();
 
   glm::dmat4 worldToIndex_;

@@ -1,6 +1,7 @@
 #pragma once
-// Runs of samples along one ray taken eight at a time with AVX2 (gathers for
-// the eight corner reads, the trilinear blend in eight lanes), with the same
+// Runs of samples along one ray taken eight at a time with AVX2 (four
+// gathers of two-voxel pairs for the eight corner reads, the trilinear blend
+// in eight lanes), with the same
 // float operations in the same order as the scalar code, so the image is the
 // same bit for bit. Plain data only: the AVX2 code lives in its own file,
 // compiled for AVX2, and is called only where the CPU has it.
@@ -12,9 +13,10 @@ namespace vol2::simd {
 struct FrameData {
   const void* codes;  // 8- or 16-bit codes, padded so that a 4-byte read at any address stays inside
   // BrickLayout's tables as arithmetic, per axis: the address part of index i is
-  // (l / 8) * brickStride + (l % 8) * 8^axis with l = clamp(i, first, last) - first
+  // (l / 8) * brickStride + (l % 8) * voxelStride with l = clamp(i, first, last) - first;
+  // a voxel's +x neighbour is the next address (the layout's aprons)
   int first[3], last[3];
-  int brickStride[3];
+  int brickStride[3], voxelStride[3];
   const float* lut;                         // premultiplied rgba per bin, 4 floats
   float lutScale;
   const std::uint16_t* normals;  // padded like codes

@@ -13,11 +13,12 @@ namespace {
 
 constexpr float kInf = __builtin_inff();
 
-// Eight consecutive samples k..k+7: their values and the eight corner
-// addresses and fractions (for the shading table). The addresses are
-// computed, not gathered from the offset tables: the same numbers.
+// Eight consecutive samples k..k+7: their values, and the addresses of the
+// four -x corners (the +x corner is the next address) and the fractions (for
+// the shading table). The addresses are computed, not gathered from the
+// offset tables: the same numbers.
 struct Lanes {
-  __m256i at[8];
+  __m256i at[4];  // -x corners of (y0,z0), (y1,z0), (y0,z1), (y1,z1)
   __m256 fx, fy, fz;
   __m256 value;
 };
@@ -30,6 +31,18 @@ inline __m256 trilerp(const __m256 (&v)[8], __m256 fx, __m256 fy, __m256 fz) {
   __m256 x01 = lerp(v[4], v[5], fx), x11 = lerp(v[6], v[7], fx);
   __m256 y0 = lerp(x00, x10, fy), y1 = lerp(x01, x11, fy);
   return lerp(y0, y1, fz);
+}
+
+// The eight corners' 8- or 16-bit words (cornersAt()'s order: bit 0 = +x,
+// bit 1 = +y, bit 2 = +z), each x pair read at once as 32 bits.
+template <bool Wide>
+inline void gatherCorners(const void* base, const __m256i (&at)[4], __m256i (&v)[8]) {
+  const __m256i mask = _mm256_set1_epi32(Wide ? 0xFFFF : 0xFF);
+  for (int c = 0; c < 4; ++c) {
+    __m256i pair = _mm256_i32gather_epi32(static_cast<const int*>(base), at[c], Wide ? 2 : 1);
+    v[2 * c] = _mm256_and_si256(pair, mask);
+    v[2 * c + 1] = _mm256_and_si256(_mm256_srli_epi32(pair, Wide ? 16 : 8), mask);
+  }
 }
 
 // Lanes past `end` repeat the run's last sample (a position past the run may
@@ -49,27 +62,20 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
         _mm256_min_epi32(_mm256_max_epi32(i, _mm256_set1_epi32(F.first[a])), _mm256_set1_epi32(F.last[a])),
         _mm256_set1_epi32(F.first[a]));
     __m256i brick = _mm256_mullo_epi32(_mm256_srli_epi32(l, 3), _mm256_set1_epi32(F.brickStride[a]));
-    return _mm256_add_epi32(brick, _mm256_slli_epi32(_mm256_and_si256(l, seven), 3 * a));
+    return _mm256_add_epi32(brick, _mm256_mullo_epi32(_mm256_and_si256(l, seven), _mm256_set1_epi32(F.voxelStride[a])));
   };
-  __m256i x0 = table(0, ix), x1 = table(0, _mm256_add_epi32(ix, one));
+  __m256i x0 = table(0, ix);
   __m256i y0 = table(1, iy), y1 = table(1, _mm256_add_epi32(iy, one));
   __m256i z0 = table(2, iz), z1 = table(2, _mm256_add_epi32(iz, one));
-  __m256i y0z0 = _mm256_add_epi32(y0, z0), y1z0 = _mm256_add_epi32(y1, z0);
-  __m256i y0z1 = _mm256_add_epi32(y0, z1), y1z1 = _mm256_add_epi32(y1, z1);
-  // the order of cornersAt(): bit 0 = +x, bit 1 = +y, bit 2 = +z
-  L.at[0] = _mm256_add_epi32(x0, y0z0), L.at[1] = _mm256_add_epi32(x1, y0z0);
-  L.at[2] = _mm256_add_epi32(x0, y1z0), L.at[3] = _mm256_add_epi32(x1, y1z0);
-  L.at[4] = _mm256_add_epi32(x0, y0z1), L.at[5] = _mm256_add_epi32(x1, y0z1);
-  L.at[6] = _mm256_add_epi32(x0, y1z1), L.at[7] = _mm256_add_epi32(x1, y1z1);
+  L.at[0] = _mm256_add_epi32(x0, _mm256_add_epi32(y0, z0)), L.at[1] = _mm256_add_epi32(x0, _mm256_add_epi32(y1, z0));
+  L.at[2] = _mm256_add_epi32(x0, _mm256_add_epi32(y0, z1)), L.at[3] = _mm256_add_epi32(x0, _mm256_add_epi32(y1, z1));
   L.fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(ix));
   L.fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(iy));
   L.fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(iz));
-  const __m256i mask = _mm256_set1_epi32(Wide ? 0xFFFF : 0xFF);
+  __m256i word[8];
+  gatherCorners<Wide>(F.codes, L.at, word);
   __m256 v[8];
-  for (int c = 0; c < 8; ++c) {
-    __m256i raw = _mm256_i32gather_epi32(static_cast<const int*>(F.codes), L.at[c], Wide ? 2 : 1);
-    v[c] = _mm256_cvtepi32_ps(_mm256_and_si256(raw, mask));
-  }
+  for (int c = 0; c < 8; ++c) v[c] = _mm256_cvtepi32_ps(word[c]);
   L.value = trilerp(v, L.fx, L.fy, L.fz);
 }
 
@@ -109,11 +115,11 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
     if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;
     _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     if constexpr (Shaded) {
+      __m256i code[8];
       __m256 d[8], s[8];
+      gatherCorners<true>(F.normals, L.at, code);
       for (int c = 0; c < 8; ++c) {
-        __m256i code = _mm256_and_si256(
-            _mm256_i32gather_epi32(reinterpret_cast<const int*>(F.normals), L.at[c], 2), _mm256_set1_epi32(0xFFFF));
-        __m256i idx = _mm256_slli_epi32(code, 1);
+        __m256i idx = _mm256_slli_epi32(code[c], 1);
         d[c] = _mm256_i32gather_ps(F.shading, idx, 4);
         s[c] = _mm256_i32gather_ps(F.shading + 1, idx, 4);
       }
