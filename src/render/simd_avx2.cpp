@@ -106,13 +106,20 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
   const int first = k;
   alignas(32) int bins[8];
   alignas(32) float diffuse[8], specular[8];
+  // The next eight samples are read before this eight's lanes are looked
+  // at: their gathers are under way while a mispredicted branch on this
+  // eight's opacity is undone, instead of starting after it.
+  Lanes next;
+  sampleLanes<Wide>(F, r, k, end, next);
   for (; k < end; k += 8) {
-    Lanes L;
-    sampleLanes<Wide>(F, r, k, end, L);
+    const Lanes L = next;
+    if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
     __m256i bin = lutBins(F, L.value);
     const int n = end - k < 8 ? end - k : 8;
-    // adding zeros changes nothing, and only what shows is shaded
-    if (!(opaqueLanes(F, bin) & ((1 << n) - 1))) continue;
+    // adding zeros (premultiplied: no opacity, no colour) changes nothing,
+    // and only what shows is shaded: the lanes that show, in order
+    unsigned shows = unsigned(opaqueLanes(F, bin)) & ((1u << n) - 1);
+    if (!shows) continue;
     _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     if constexpr (Shaded) {
       __m256i code[8];
@@ -126,11 +133,11 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
       _mm256_store_ps(diffuse, trilerp(d, L.fx, L.fy, L.fz));
       _mm256_store_ps(specular, trilerp(s, L.fx, L.fy, L.fz));
     }
-    for (int j = 0; j < n; ++j) {
+    for (; shows; shows &= shows - 1) {
+      const int j = __builtin_ctz(shows);
       __m128 sample = _mm_loadu_ps(F.lut + 4 * bins[j]);
       if constexpr (Shaded) {
         const float ea = F.lut[4 * bins[j] + 3];
-        if (ea == 0) continue;
         // rgb = e.rgb * (ambient + diffuse * light.x) + specular * light.y * e.a
         __m128 lit = _mm_add_ps(_mm_mul_ps(sample, _mm_set1_ps(F.ambient + F.diffuse * diffuse[j])),
                                 _mm_set1_ps(F.specular * specular[j] * ea));
