@@ -43,8 +43,17 @@ TEST(Cli, InfoJsonReportsGeometryOfARealFile) {
   EXPECT_NEAR(j["direction"][0].get<double>(), std::cos(M_PI / 6), 1e-3);
   EXPECT_NEAR(std::abs(j["direction"][1].get<double>()), 0.5, 1e-3);
   EXPECT_EQ(j["range"], nlohmann::json({0.0, 3926.0}));
-  // an 8/16-bit volume with its normals and macrocells costs about 4 bytes per voxel or less
-  EXPECT_LT(j["render_bytes_per_voxel"].get<double>(), 4.5);
+  // 16-bit values and normals are 4 bytes a voxel, the x aprons an eighth more,
+  // bricks padding 93 slices to 96 and the macrocells a little
+  EXPECT_LT(j["render_bytes_per_voxel"].get<double>(), 4.8);
+}
+
+TEST(Cli, AnEightBitVolumeCostsUnderFourBytesPerVoxel) {
+  auto r = runCli("info --json shepp-logan:64");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["type"], "uint8");
+  EXPECT_LT(j["render_bytes_per_voxel"].get<double>(), 4.0);
 }
 
 TEST(Cli, RenderWritesAnImageOfTheRequestedSizeAndStats) {

@@ -152,6 +152,37 @@ void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, 
   cellActive_.resize(c.lo.size());
   for (std::size_t i = 0; i < c.lo.size(); ++i)
     cellActive_[i] = active(*this, float(c.lo[i]), float(c.hi[i])) ? 1 : 0;
+  glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
+  for (int z = 0; z < c.cells.z; ++z)
+    for (int y = 0; y < c.cells.y; ++y)
+      for (int x = 0; x < c.cells.x; ++x)
+        if (cellActive_[c.index(x, y, z)]) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
+  activeBoxClips_ = lo != glm::ivec3(0) || hi != c.cells - 1;
+  // a cell's samples lie in [8c, 8c+8) along each axis
+  activeLo_ = glm::vec3(lo * Macrocells::kCell) - 1.0f;
+  activeHi_ = glm::vec3((hi + 1) * Macrocells::kCell) + 1.0f;
+}
+
+void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const {
+  if (!activeBoxClips_) return;
+  float t0 = -std::numeric_limits<float>::infinity(), t1 = std::numeric_limits<float>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    const float o = w.origin[a], d = w.direction[a];
+    if (d == 0) {
+      if (o < activeLo_[a] || o > activeHi_[a]) t0 = 1, t1 = 0;
+      continue;
+    }
+    float ta = (activeLo_[a] - o) / d, tb = (activeHi_[a] - o) / d;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+  if (!(t0 <= t1)) {  // misses the box (no active cell at all: an empty lo..hi)
+    first = last + 1;
+    return;
+  }
+  // a sample either way: the margin keeps rounding here away from any active cell
+  if (t0 / w.step > float(first)) first = std::max(first, int(std::floor(t0 / w.step)) - 1);
+  if (t1 / w.step < float(last)) last = std::min(last, int(std::ceil(t1 / w.step)) + 1);
 }
 
 RayWalk PreparedFrame::walk(const Ray& ray) const {

@@ -57,6 +57,10 @@ class PreparedFrame {
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
   // Can a sample inside macrocell `cell` contribute, for this frame's mode?
   bool cellActive(std::size_t cell) const { return cellActive_[cell] != 0; }
+  // The samples of w inside the box around this frame's active cells, one
+  // voxel wider: those outside it lie in cells that are passed over, so the
+  // ray need not walk there (first > last: none).
+  void clipToActive(const RayWalk& w, int& first, int& last) const;
 
   // Diffuse and specular light at a sample: from the per-voxel normals and
   // the shading table, or (speed-up off) from the gradient computed there.
@@ -95,6 +99,8 @@ class PreparedFrame {
   void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));
   void chooseSimd(const CoreEntry& core);
   std::vector<std::uint8_t> cellActive_;
+  bool activeBoxClips_ = false;  // the box leaves out some of the grid
+  glm::vec3 activeLo_{0}, activeHi_{0};
   std::vector<int> opaqueBins_;  // prefix count of LUT bins with opacity > 0
  public:
   bool anyOpaque(float lo, float hi) const {

@@ -63,9 +63,11 @@ struct CellWalk {
 template <class Core>
 constexpr bool kJudgesCellsPerRay = requires { requires Core::kJudgesCellsPerRay; };
 
-// Samples a joined run of cells reaches before it is taken: long enough to
-// amortise a run's setup, short enough that early termination wastes little.
-constexpr int kJoinedRun = 32;
+// Samples a joined run of cells reaches before it is taken: the first run of
+// a ray is short (a ray that turns opaque at once walks few cells for
+// nothing), each next one twice as long up to a length that amortises a
+// run's setup.
+constexpr int kFirstJoinedRun = 16, kLongestJoinedRun = 64;
 
 template <class Core, class T>
 RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& stats) {
@@ -99,20 +101,26 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
     ++stats.raysTerminatedEarly;
     return Core::finish(f, s);
   };
-  int k = w.first;
+  // samples [k, last] are walked; those outside it lie in no active cell
+  int k = w.first, last = w.last;
+  if (skipping) {
+    f.clipToActive(w, k, last);
+    stats.samplesSkipped += std::uint64_t(std::max(0, w.last - w.first + 1 - std::max(0, last - k + 1)));
+  }
   if (!compositeHitsBefore(k)) return done();
   int hitK = hit != hitsEnd ? hit->k : std::numeric_limits<int>::max();
 
   const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step};
-  CellWalk cw(w, glm::clamp(w.at(w.first), glm::vec3(0), maxPos), grid);
+  CellWalk cw(w, glm::clamp(w.at(std::min(k, w.last)), glm::vec3(0), maxPos), grid);
   const float invStep = 1.0f / w.step;  // a multiply per cell instead of a divide
   bool resumed = true;  // the sample before k was not taken
+  int joinedRun = kFirstJoinedRun;
   auto skipped = [&](std::size_t ci) {
     return skipping && (!f.cellActive(ci) || !Core::worthVisiting(s, grid.hi[ci]));
   };
-  for (bool inGrid = true; k <= w.last;) {
+  for (bool inGrid = true; k <= last;) {
     // samples [k, end) lie in the current cell (up to the next hit); past the grid, all that remain
-    int end = std::min(hitK, inGrid ? std::clamp(int(std::ceil(cw.exitT() * invStep)), k, w.last + 1) : w.last + 1);
+    int end = std::min(hitK, inGrid ? std::clamp(int(std::ceil(cw.exitT() * invStep)), k, last + 1) : last + 1);
     bool advanced = false;  // cw is already at the cell after the run
     if (end > k) {
       std::size_t ci = cw.index;
@@ -139,18 +147,19 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
         if constexpr (!Core::kNeedsPrevious && !kJudgesCellsPerRay<Core>) {
           // the cells after this one that are sampled too join its run (not
           // on a ray with geometry, whose runs end at its hits), up to a
-          // run of kJoinedRun samples: a ray that turns opaque early would
+          // run of joinedRun samples: a ray that turns opaque early would
           // otherwise walk all its cells for nothing
-          while (inGrid && end <= w.last && end - k < kJoinedRun && !w.hits) {
+          while (inGrid && end <= last && end - k < joinedRun && !w.hits) {
             advanced = true;
             if (!(inGrid = cw.advance())) {
-              end = w.last + 1;
+              end = last + 1;
               break;
             }
             if (skipped(cw.index)) break;
-            end = std::clamp(int(std::ceil(cw.exitT() * invStep)), end, w.last + 1);
+            end = std::clamp(int(std::ceil(cw.exitT() * invStep)), end, last + 1);
           }
         }
+        joinedRun = std::min(2 * joinedRun, kLongestJoinedRun);
         bool ran = false;
         if constexpr (requires { Core::toAccum(s); }) {
           if (f.simdRun) {  // the same samples, eight at a time
