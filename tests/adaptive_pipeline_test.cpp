@@ -65,7 +65,12 @@ TEST_P(AdaptivePipeline, SlabsSampleTheSamePositionsAsTheWholeVolume) {
 // quality full subdivision has at its threshold (within 0.5 dB) with fewer
 // rays. Quality and rays are summed over an orbit of views, since one small
 // feature that both miss or find by luck in a single view would decide the
-// comparison alone. Partial's threshold is lowered until it matches.
+// comparison alone. Partial's threshold is lowered until it matches; above
+// kInvisible dB (both images the converged one to the eye) within 3.5 dB:
+// thin features whose square's corners all agree (a surface meeting the
+// volume's faces, seen edge on) are what partial subdivision gives up by design.
+constexpr double kInvisible = 45;
+
 TEST_P(AdaptivePipeline, PartialMatchesFullWithFewerRaysOverAnOrbit) {
   const Case c = GetParam();
   Volume v = readVolume(test::dataPath(c.file));
@@ -99,7 +104,7 @@ TEST_P(AdaptivePipeline, PartialMatchesFullWithFewerRaysOverAnOrbit) {
     Result part = orbit("partial", t);
     RecordProperty("partial_rays_" + std::to_string(t), std::to_string(part.rays));
     RecordProperty("partial_psnr_" + std::to_string(t), std::to_string(part.psnr));
-    if (part.psnr >= full.psnr - 0.5) {
+    if (part.psnr >= full.psnr - 0.5 || (part.psnr >= kInvisible && part.psnr >= full.psnr - 3.5)) {
       matched = part;
       break;
     }

@@ -10,8 +10,9 @@
 // The model (see the renderer's documentation):
 //  * the ray of pixel (x, y) is that of image point (x + 0.5, y + 0.5) of a
 //    pinhole camera with a vertical field of view and a VTK window centre;
-//  * samples lie at world distances t = j * step from the eye that fall inside
-//    the box of voxel centres [0, dims-1] (index space);
+//  * samples lie at world distances t = t0 + j * step from the eye, j >= 0,
+//    up to where the ray leaves the box of voxel centres [0, dims-1] (index
+//    space), t0 being where it enters it (0 with the eye inside);
 //  * dvr: a TF opacity a per unit distance u becomes 1 - (1 - a)^(step/u) over
 //    one step, composited front to back;
 //  * dvr-shaded: the sample's colour is lit (ambient + diffuse) and gets a
@@ -259,14 +260,13 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
   }
   if (t0 > t1) return remainingHits();
   const double h = o.stepVoxels * field.minSpacing() / s.refine;
-  const long first = long(std::ceil(t0 / h - 1e-9)), last = long(std::floor(t1 / h + 1e-9));
-  if (first > last) return remainingHits();
+  const long first = 0, last = long(std::floor((t1 - t0) / h + 1e-9));
 
   if (o.mode == "mip") {
     double vmax = -std::numeric_limits<double>::infinity();
     for (long j = first; j <= last; ++j) {
-      double v = field.at(point(j * h));
-      if (v > vmax) vmax = v, px.depth = j * h;
+      double v = field.at(point(t0 + j * h));
+      if (v > vmax) vmax = v, px.depth = t0 + j * h;
     }
     px.rgba = glm::dvec4(glm::dvec3(o.tf.color(vmax)), 1.0);
     return px;
@@ -275,7 +275,7 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
   if (o.mode == "iso") {
     double prev = 0;
     for (long j = first; j <= last; ++j) {
-      double t = j * h, v = field.at(point(t));
+      double t = t0 + j * h, v = field.at(point(t));
       if (j > first && v != prev) {
         struct Hit { double t; int iso; };
         std::vector<Hit> hits;
@@ -306,7 +306,7 @@ inline Pixel castRay(const Field& field, const Lighting& light, const RenderOpti
 
   const bool shaded = o.mode == "dvr-shaded";
   for (long j = first; j <= last; ++j) {
-    double t = j * h;
+    double t = t0 + j * h;
     hitsBefore(t);
     if (A >= stop) break;
     glm::dvec3 p = point(t);

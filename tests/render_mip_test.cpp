@@ -73,15 +73,16 @@ TEST_P(MipRamp, GreyLevelIsTheLargestXTheRayReaches) {
       double t0, t1;
       const glm::vec4 px = img.at(x, y);
       bool crosses = clipToBox(v, r, io, id, t0, t1);
-      long first = crosses ? long(std::ceil(t0 / h)) : 0, last = crosses ? long(std::floor(t1 / h)) : -1;
-      if (first > last) {  // no sample inside the box
+      // samples at t0 + j h from the box's entry: every ray that crosses it has one
+      long last = crosses ? long(std::floor((t1 - t0) / h)) : -1;
+      if (last < 0) {  // misses the box
         ++misses;
         if (px != glm::vec4(0)) ++badMiss;
         continue;
       }
       ++hits;
       // sampled maximum (the model's sample positions) and the segment's
-      double sampled = std::max(io.x + first * h * id.x, io.x + last * h * id.x);
+      double sampled = std::max(io.x + t0 * id.x, io.x + (t0 + last * h) * id.x);
       double segment = std::max(io.x + t0 * id.x, io.x + t1 * id.x);
       double slope = std::fabs(id.x);  // x index per unit distance
       double grey = px.r;
@@ -146,9 +147,8 @@ TEST(MipSingleVoxel, CentrePixelWhiteFarPixelsBlack) {
       }
       if (c0 >= c1) {
         ++black;
-        // a ray whose stretch inside the box holds no sample position shows nothing
-        bool sampled = std::ceil(t0 / o.stepVoxels) <= std::floor(t1 / o.stepVoxels);
-        if (px != (sampled ? glm::vec4(0, 0, 0, 1) : glm::vec4(0))) ++bad;
+        // every ray crossing the box has a sample at its entry: opaque black
+        if (px != glm::vec4(0, 0, 0, 1)) ++bad;
       } else if (px.r > 0.1f) {
         ++bright;
       }

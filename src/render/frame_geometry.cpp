@@ -14,7 +14,7 @@ namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
 // The first sample behind a hit at t: samples at exactly t lie in front.
-int sampleBehind(double t, float step) { return firstSampleAtOrAfter(std::nextafter(t, INFINITY), step); }
+int sampleBehind(double t, const RayWalk& w) { return w.sampleAtOrAfter(std::nextafter(t, INFINITY)); }
 
 glm::vec4 screenBox(const Camera& cam, int width, int height, const glm::vec3 (&v)[3]) {
   glm::vec4 box(kInf, kInf, -kInf, -kInf);
@@ -129,7 +129,7 @@ void FrameGeometry::collect(const Ray& ray, RayWalk& w, const std::vector<std::u
     float v = glm::dot(d, q) * inv;
     if (!(v >= 0 && u + v <= 1)) return;
     float t = glm::dot(tr.e2, q) * inv;
-    if (t > 0) add(hits, {t, sampleBehind(t, w.step), tr.rgba, kTriangleCode});
+    if (t > 0) add(hits, {t, sampleBehind(t, w), tr.rgba, kTriangleCode});
   };
   if (candidates)
     for (std::uint32_t i : *candidates) test(triangles_[i]);
@@ -159,9 +159,9 @@ void FrameGeometry::clipToPlane(const Ray& ray, RayWalk& w) const {
   }
   const double tp = -s0 / s1;
   if (s1 > 0) {
-    w.last = std::min(w.last, sampleBehind(tp, w.step) - 1);
+    w.last = std::min(w.last, sampleBehind(tp, w) - 1);
   } else {
-    const int kept = firstSampleAtOrAfter(tp, w.step);
+    const int kept = w.sampleAtOrAfter(tp);
     w.first = std::max(w.first, kept);
     if (w.first - 1 < kept) w.previousInside = false;  // the sample before was cut away
   }
@@ -178,7 +178,7 @@ bool FrameGeometry::planeHit(const Ray& ray, const RayWalk& w, GeometryHit& out)
   if (!(p.x >= 0 && p.y >= 0 && p.z >= 0 && p.x <= hi.x && p.y <= hi.y && p.z <= hi.z)) return false;
   const float opacity = std::clamp(cut_.opacity, 0.0f, 1.0f);
   if (!(opacity > 0)) return false;
-  out = {float(t), sampleBehind(t, w.step), glm::vec4(0, 0, 0, opacity), kPlaneCode};
+  out = {float(t), sampleBehind(t, w), glm::vec4(0, 0, 0, opacity), kPlaneCode};
   // only the owner holds the voxels there; the others need the hit only to
   // stop behind it when it is opaque
   if (owns(w, out.t)) out.rgba = glm::vec4(planeColour(p, ray.origin + t * ray.direction, out.t) * opacity, opacity);

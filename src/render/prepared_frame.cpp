@@ -181,14 +181,23 @@ void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const 
     return;
   }
   // a sample either way: the margin keeps rounding here away from any active cell
-  if (t0 / w.step > float(first)) first = std::max(first, int(std::floor(t0 / w.step)) - 1);
-  if (t1 / w.step < float(last)) last = std::min(last, int(std::ceil(t1 / w.step)) + 1);
+  const float k0 = (t0 - w.t0) / w.step, k1 = (t1 - w.t0) / w.step;
+  if (k0 > float(first)) first = std::max(first, int(std::floor(k0)) - 1);
+  if (k1 < float(last)) last = std::min(last, int(std::ceil(k1)) + 1);
+}
+
+// Where a ray that meets the box [lo, hi] enters it (0 from inside).
+static double boxEntry(glm::dvec3 o, glm::dvec3 d, const glm::dvec3& lo, const glm::dvec3& hi) {
+  double t = 0;
+  for (int a = 0; a < 3; ++a)
+    if (d[a] != 0) t = std::max(t, std::min((lo[a] - o[a]) / d[a], (hi[a] - o[a]) / d[a]));
+  return t;
 }
 
 RayWalk PreparedFrame::walk(const Ray& ray) const {
   glm::dvec3 o = glm::dvec3(worldToIndex * glm::dvec4(ray.origin, 1.0));
   glm::dvec3 d = glm::dmat3(worldToIndex) * ray.direction;
-  RayWalk w{glm::vec3(o), glm::vec3(d), step, 0, -1, false, nullptr};
+  RayWalk w{glm::vec3(o), glm::vec3(d), step, 0, 0, -1, false, nullptr};
   // clip against the box of voxel centres [0, dims-1]
   const glm::ivec3 dims = field.layout().dims;
   double t0 = 0, t1 = std::numeric_limits<double>::infinity();
@@ -203,9 +212,13 @@ RayWalk PreparedFrame::walk(const Ray& ray) const {
     t0 = std::max(t0, ta), t1 = std::min(t1, tb);
   }
   if (t0 > t1) return w;
-  int volumeFirst = firstSampleAtOrAfter(t0, step);
-  w.first = volumeFirst;
-  w.last = firstSampleAtOrAfter(std::nextafter(t1, INFINITY), step) - 1;
+  // sample 0 where the ray enters the whole volume (up to rounding, which
+  // truncation absorbs): the same on every rank
+  const double entry = boxEntry(o, d, field.wholeLo(), field.wholeHi());
+  w.t0 = float(entry);
+  const int volumeFirst = 0;
+  w.first = t0 <= entry ? volumeFirst : w.sampleAtOrAfter(t0);
+  w.last = std::max(w.first, w.sampleAtOrAfter(std::nextafter(t1, INFINITY)) - 1);
   // then to the slab's half-open range [begin, end) along its axis
   const Slab& slab = field.slab();
   const int a = slab.axis;
@@ -218,11 +231,11 @@ RayWalk PreparedFrame::walk(const Ray& ray) const {
       double ta = (lo - o[a]) / d[a], tb = std::isinf(hi) ? (d[a] > 0 ? INFINITY : -INFINITY)
                                                           : (hi - o[a]) / d[a];
       if (d[a] > 0) {
-        w.first = std::max(w.first, firstSampleAtOrAfter(ta, step));
-        if (!std::isinf(tb)) w.last = std::min(w.last, firstSampleAtOrAfter(tb, step) - 1);
+        w.first = std::max(w.first, w.sampleAtOrAfter(ta));
+        if (!std::isinf(tb)) w.last = std::min(w.last, w.sampleAtOrAfter(tb) - 1);
       } else {  // moving down: lo <= p  <=>  t <= ta;  p < hi  <=>  t > tb
-        w.last = std::min(w.last, firstSampleAtOrAfter(std::nextafter(ta, INFINITY), step) - 1);
-        if (!std::isinf(tb)) w.first = std::max(w.first, firstSampleAtOrAfter(std::nextafter(tb, INFINITY), step));
+        w.last = std::min(w.last, w.sampleAtOrAfter(std::nextafter(ta, INFINITY)) - 1);
+        if (!std::isinf(tb)) w.first = std::max(w.first, w.sampleAtOrAfter(std::nextafter(tb, INFINITY)));
       }
     }
   }

@@ -22,7 +22,7 @@ template <> inline const std::uint16_t* codesOf<std::uint16_t>(const RenderField
 // keeping the cell's index into the grid and, per axis, how many cells are
 // left before the ray leaves the grid.
 struct CellWalk {
-  float tNext[3], tDelta[3];  // world t of the next boundary per axis; t per cell
+  float tNext[3], tDelta[3];  // t - t0 (world) of the next boundary per axis; t per cell
   std::ptrdiff_t stride[3];   // index change of a step along each axis
   int left[3];                // steps left inside the grid along each axis
   std::size_t index;          // Macrocells::index of the current cell
@@ -37,10 +37,10 @@ struct CellWalk {
       float d = w.direction[a];
       if (d > 0) {
         stride[a] = axisStride[a], left[a] = cells[a] - 1 - cell[a], tDelta[a] = c / d;
-        tNext[a] = (float(cell[a] + 1) * c - w.origin[a]) / d;
+        tNext[a] = (float(cell[a] + 1) * c - w.origin[a]) / d - w.t0;
       } else if (d < 0) {
         stride[a] = -axisStride[a], left[a] = cell[a], tDelta[a] = -c / d;
-        tNext[a] = (float(cell[a]) * c - w.origin[a]) / d;
+        tNext[a] = (float(cell[a]) * c - w.origin[a]) / d - w.t0;
       } else {
         stride[a] = 0, left[a] = std::numeric_limits<int>::max();
         tDelta[a] = tNext[a] = std::numeric_limits<float>::infinity();
@@ -110,7 +110,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   if (!compositeHitsBefore(k)) return done();
   int hitK = hit != hitsEnd ? hit->k : std::numeric_limits<int>::max();
 
-  const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step};
+  const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step, w.t0};
   CellWalk cw(w, glm::clamp(w.at(std::min(k, w.last)), glm::vec3(0), maxPos), grid);
   const float invStep = 1.0f / w.step;  // a multiply per cell instead of a divide
   bool resumed = true;  // the sample before k was not taken
@@ -196,7 +196,7 @@ RaySegment marchRay(const PreparedFrame& f, const RayWalk& w, RenderStats& stats
   if (!samples && !w.hits) return Core::finish(f, typename Core::State{});
   RaySegment segment = marchSamples<Core, T>(f, w, stats);
   // where its first sample or hit lies, which orders the slabs' segments
-  segment.start = samples ? float(w.first) * w.step : std::numeric_limits<float>::infinity();
+  segment.start = samples ? w.distance(w.first) : std::numeric_limits<float>::infinity();
   if (w.hits && w.hits->count > 0) segment.start = std::min(segment.start, w.hits->hit[0].t);
   return segment;
 }

@@ -66,6 +66,8 @@ RenderField::RenderField(const Volume& v, const Slab& slab)
       layout_(v.dims, storedBox(v.dims, slab)[0], storedBox(v.dims, slab)[1]) {
   glm::dmat4 m = v.indexToWorld();
   indexToWorld_ = glm::dmat3(m);
+  wholeHi_ = glm::dvec3(v.dims - 1);
+  if (v.whole) wholeLo_.z = -v.whole->zBegin, wholeHi_.z = v.whole->dims.z - 1 - v.whole->zBegin;
   gradientToWorld_ = glm::transpose(glm::inverse(indexToWorld_));
   if (v.type == VoxelType::UInt8) {
     codeOffset_ = v.valueOffset;

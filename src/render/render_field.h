@@ -69,6 +69,11 @@ class RenderField {
   const BrickLayout& layout() const { return layout_; }
   const Macrocells& cells() const { return cells_; }
   const Slab& slab() const { return slab_; }
+  // The whole volume's box of voxel centres in this field's index space: its
+  // own [0, dims-1], or, for the part of a volume an MPI rank holds, the
+  // whole's (where every rank's rays start their samples).
+  const glm::dvec3& wholeLo() const { return wholeLo_; }
+  const glm::dvec3& wholeHi() const { return wholeHi_; }
 
   // code <-> physical value
   double maxCode() const { return maxCode_; }
@@ -97,6 +102,7 @@ class RenderField {
   glm::dvec3 spacing_;
   std::size_t voxelCount_;
   Slab slab_;
+  glm::dvec3 wholeLo_{0}, wholeHi_{0};
   BrickLayout layout_;
   std::vector<std::uint8_t> codes8_;
   std::vector<std::uint16_t> codes16_;

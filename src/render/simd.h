@@ -26,9 +26,9 @@ struct FrameData {
   float maxCode;
 };
 
-// One ray: p_k = origin + (k * step) * direction.
+// One ray: p_k = origin + (t0 + k * step) * direction (RayWalk::at).
 struct RayData {
-  float ox, oy, oz, dx, dy, dz, step;
+  float ox, oy, oz, dx, dy, dz, step, t0;
 };
 
 // The state a run continues: front-to-back colour and depth, or the maximum.

@@ -51,7 +51,7 @@ template <bool Wide>
 inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, Lanes& L) {
   const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   __m256i index = _mm256_min_epi32(_mm256_add_epi32(_mm256_set1_epi32(k), iota), _mm256_set1_epi32(end - 1));
-  __m256 t = _mm256_mul_ps(_mm256_cvtepi32_ps(index), _mm256_set1_ps(r.step));
+  __m256 t = _mm256_add_ps(_mm256_set1_ps(r.t0), _mm256_mul_ps(_mm256_cvtepi32_ps(index), _mm256_set1_ps(r.step)));
   __m256 px = _mm256_add_ps(_mm256_set1_ps(r.ox), _mm256_mul_ps(t, _mm256_set1_ps(r.dx)));
   __m256 py = _mm256_add_ps(_mm256_set1_ps(r.oy), _mm256_mul_ps(t, _mm256_set1_ps(r.dy)));
   __m256 pz = _mm256_add_ps(_mm256_set1_ps(r.oz), _mm256_mul_ps(t, _mm256_set1_ps(r.dz)));
@@ -143,7 +143,7 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
                                 _mm_set1_ps(F.specular * specular[j] * ea));
         sample = _mm_blend_ps(lit, sample, 0x8);  // alpha stays e.a
       }
-      if (!over(F, a, acc, sample, float(k + j) * r.step)) {
+      if (!over(F, a, acc, sample, r.t0 + float(k + j) * r.step)) {
         _mm_storeu_ps(a.rgba, acc);
         done = true;
         return k + j + 1 - first;
@@ -167,7 +167,7 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
     if ((_mm256_movemask_ps(above) & ((1 << n) - 1)) == 0) continue;
     _mm256_store_ps(value, L.value);
     for (int j = 0; j < n; ++j) {
-      if (value[j] > a.max) a.max = value[j], a.depth = float(k + j) * r.step;
+      if (value[j] > a.max) a.max = value[j], a.depth = r.t0 + float(k + j) * r.step;
       if (!(a.max < F.maxCode)) {
         done = true;
         return k + j + 1 - first;

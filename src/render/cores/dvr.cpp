@@ -18,7 +18,7 @@ struct DvrCore {
   static bool sample(const PreparedFrame& f, State& s, const RayWalk& w, int k, float v,
                      const Corners&, glm::vec3, RenderStats&) {
     // no test for a transparent sample: adding zero is cheaper than a mispredicted branch
-    return s.add(f, f.lut[f.lutBin(v)], float(k) * w.step);
+    return s.add(f, f.lut[f.lutBin(v)], w.distance(k));
   }
 
   static bool geometry(const PreparedFrame& f, State& s, const GeometryHit& h) { return s.addHit(f, h); }

@@ -22,7 +22,7 @@ struct DvrShadedCore {
     glm::vec2 light = f.shade(c, p, stats);
     const Material& m = f.options.material;
     glm::vec3 rgb = glm::vec3(e) * (m.ambient + m.diffuse * light.x) + m.specular * light.y * e.a;
-    return s.add(f, glm::vec4(rgb, e.a), float(k) * w.step);
+    return s.add(f, glm::vec4(rgb, e.a), w.distance(k));
   }
 
   static bool geometry(const PreparedFrame& f, State& s, const GeometryHit& h) { return s.addHit(f, h); }

@@ -45,7 +45,7 @@ struct IsoCore {
     std::sort(hits, hits + n, [](const Hit& a, const Hit& b) { return a.back > b.back; });
     for (int h = 0; h < n; ++h) {
       const IsoLevel& iso = f.isos[hits[h].iso];
-      float t = (float(k) - hits[h].back) * w.step;
+      float t = w.t0 + (float(k) - hits[h].back) * w.step;
       glm::vec3 p = glm::clamp(w.origin + t * w.direction, glm::vec3(0),
                                glm::vec3(f.field.layout().dims - 1));
       glm::vec2 light = f.shade(cornersAt(f.field.layout(), p), p, stats);

@@ -24,7 +24,7 @@ struct MipCore {
 
   static bool sample(const PreparedFrame& f, State& s, const RayWalk& w, int k, float v,
                      const Corners&, glm::vec3, RenderStats&) {
-    if (v > s.max) s.max = v, s.depth = float(k) * w.step;
+    if (v > s.max) s.max = v, s.depth = w.distance(k);
     return s.max < float(f.field.maxCode());  // nothing can beat the top of the range
   }
 
