@@ -217,8 +217,9 @@ RayWalk PreparedFrame::walk(const Ray& ray) const {
   const double entry = boxEntry(o, d, field.wholeLo(), field.wholeHi());
   w.t0 = float(entry);
   const int volumeFirst = 0;
-  w.first = t0 <= entry ? volumeFirst : w.sampleAtOrAfter(t0);
-  w.last = std::max(w.first, w.sampleAtOrAfter(std::nextafter(t1, INFINITY)) - 1);
+  w.first = t0 <= entry ? volumeFirst : w.sampleAtOrAfter(t0);  // later: a part's own box
+  w.last = w.sampleAtOrAfter(std::nextafter(t1, INFINITY)) - 1;
+  if (w.first == volumeFirst) w.last = std::max(w.last, volumeFirst);  // the entry itself, however short the way
   // then to the slab's half-open range [begin, end) along its axis
   const Slab& slab = field.slab();
   const int a = slab.axis;
