@@ -58,11 +58,6 @@ struct CellWalk {
   }
 };
 
-// A core whose worthVisiting() changes along the ray (mip) judges each cell
-// with the state the ray has reached there, so its cells' runs stay apart.
-template <class Core>
-constexpr bool kJudgesCellsPerRay = requires { requires Core::kJudgesCellsPerRay; };
-
 // Samples a joined run of cells reaches before it is taken: the first run of
 // a ray is short (a ray that turns opaque at once walks few cells for
 // nothing), each next one twice as long up to a length that amortises a
@@ -144,11 +139,14 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
           if (resumed && (k > w.first || w.previousInside)) Core::previous(f, s, takeSample(k - 1, p, c));
         }
         resumed = false;
-        if constexpr (!Core::kNeedsPrevious && !kJudgesCellsPerRay<Core>) {
+        if constexpr (!Core::kNeedsPrevious) {
           // the cells after this one that are sampled too join its run (not
           // on a ray with geometry, whose runs end at its hits), up to a
           // run of joinedRun samples: a ray that turns opaque early would
-          // otherwise walk all its cells for nothing
+          // otherwise walk all its cells for nothing. mip judges them by the
+          // maximum the ray had when the run began: a cell it passes later
+          // would have been skipped cannot change the maximum, and a long run
+          // costs less than a call per cell
           while (inGrid && end <= last && end - k < joinedRun && !w.hits) {
             advanced = true;
             if (!(inGrid = cw.advance())) {

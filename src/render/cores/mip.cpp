@@ -15,7 +15,6 @@ struct MipCore {
   static constexpr Compositing kCompositing = Compositing::Maximum;
   static constexpr bool kShaded = false;
   static constexpr bool kNeedsPrevious = false;
-  static constexpr bool kJudgesCellsPerRay = true;
 
   static bool cellActive(const PreparedFrame&, float, float) { return true; }
   // the paper's per-cell maximum: a cell below the ray's maximum cannot change it
