@@ -10,6 +10,7 @@
 
 #include "analytic_volumes.h"
 #include "reference_integrator.h"
+#include "test_support.h"
 #include "vol2/vol2.h"
 
 namespace vol2 {
@@ -299,11 +300,7 @@ TEST_P(GeometryPartitionInvariance, EveryShapeMakesTheRendererImage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, GeometryPartitionInvariance, ::testing::Values("dvr", "dvr-shaded", "mip", "iso"),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           std::replace(n.begin(), n.end(), '-', '_');
-                           return n;
-                         });
+                         [](const auto& info) { return test::testName(info.param); });
 
 // Adaptive sampling: a triangle edge inside a square forces refinement as an
 // isosurface edge does, whatever the threshold, so the edge is as sharp as in

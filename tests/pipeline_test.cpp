@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "test_support.h"
 #include "vol2/vol2.h"
 
 namespace {
@@ -78,11 +79,7 @@ TEST_P(PartitionInvariance, EveryShapeMakesTheSingleCasterImage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, PartitionInvariance, ::testing::Values("dvr", "dvr-shaded", "mip", "iso"),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           std::replace(n.begin(), n.end(), '-', '_');
-                           return n;
-                         });
+                         [](const auto& info) { return vol2::test::testName(info.param); });
 
 TEST(Pipeline, CoarseSpacingCastsOnlyTheCoarseGrid) {
   vol2::Volume v = testVolume();

@@ -85,10 +85,7 @@ Volume lobb(VoxelType t) { return test::marschnerLobbVolume(41, t); }
 
 using Param = std::tuple<VoxelType, std::string>;
 std::string paramName(const ::testing::TestParamInfo<Param>& info) {
-  std::string mode = std::get<1>(info.param);
-  for (auto& ch : mode)
-    if (ch == '-') ch = '_';
-  return std::string(voxelTypeName(std::get<0>(info.param))) + "_" + mode;
+  return std::string(voxelTypeName(std::get<0>(info.param))) + "_" + test::testName(std::get<1>(info.param));
 }
 const auto kTypes = ::testing::Values(VoxelType::Float32, VoxelType::UInt8);
 const auto kModes = ::testing::Values("dvr", "dvr-shaded", "iso");

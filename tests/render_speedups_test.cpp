@@ -132,12 +132,8 @@ TEST_P(EmptySpaceSkipping, RealDataImageIdenticalMaxDifferenceBelow1e6) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, EmptySpaceSkipping,
-                         ::testing::Values("dvr", "dvr-shaded", "iso", "mip"), [](const auto& info) {
-                           std::string s = info.param;
-                           for (auto& ch : s)
-                             if (ch == '-') ch = '_';
-                           return s;
-                         });
+                         ::testing::Values("dvr", "dvr-shaded", "iso", "mip"),
+                         [](const auto& info) { return test::testName(info.param); });
 
 // value = x index. The isosurface x = 7.8 lies in the first macrocell (x in
 // [0, 8]); every cell after it holds only values above 7.8 and is skipped.

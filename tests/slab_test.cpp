@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "test_support.h"
 #include "vol2/vol2.h"
 
 namespace {
@@ -96,10 +97,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, SlabInvariance,
                                            Case{"iso", false}, Case{"dvr", true}, Case{"iso", true},
                                            Case{"mip", true}),
                          [](const auto& info) {
-                           std::string n = info.param.mode;
-                           for (auto& ch : n)
-                             if (ch == '-') ch = '_';
-                           return n + (info.param.eyeInside ? "_eye_inside" : "");
+                           return vol2::test::testName(info.param.mode) + (info.param.eyeInside ? "_eye_inside" : "");
                          });
 
 TEST(SlabSplit, SlabsCoverTheVolumeOnceOnMacrocellPlanes) {

@@ -35,6 +35,13 @@ Png readPng(const std::string& path);
 std::string readFile(const std::string& path);
 void writeFile(const std::string& path, const std::string& bytes);
 
+// A mode's name as a test name may spell it ("dvr-shaded" -> "dvr_shaded").
+inline std::string testName(std::string mode) {
+  for (auto& ch : mode)
+    if (ch == '-') ch = '_';
+  return mode;
+}
+
 // A fresh temporary directory for a test's files.
 std::string tempDir(const std::string& name);
 
