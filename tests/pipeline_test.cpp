@@ -124,6 +124,9 @@ TEST(Pipeline, SquaresGoOutInDescendingPreviousCost) {
   o.tf = vol2::TransferFunction::preset("grey", 0, 255);
   o.tf.opacity = {{0, 0}, {255, 0.02f}};  // translucent: cost grows with material crossed
   o.emptySpaceSkipping = true;
+  // a fine step, so that the material's samples outweigh each unit's fixed cost by far
+  // (empty rays are clipped to the material's box and cost almost nothing else)
+  o.stepVoxels = 0.125;
   vol2::Camera cam = vol2::Camera::fit(v);
   vol2::Pipeline pipeline(v, {2, 4, 1, vol2::Balance::Squares});
   vol2::FrameResult first = pipeline.render(cam, o);
