@@ -35,7 +35,7 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   worldToIndex = f.worldToIndex();
   step = float(opt.stepVoxels * f.minSpacing());
   lutScale = float((kLutSize - 1) / f.maxCode());
-  termination = opt.earlyTermination ? opt.terminationOpacity : 2.0f;
+  transmittanceFloor = opt.earlyTermination ? 1.0f - opt.terminationOpacity : -1.0f;
   for (const auto& iso : opt.isos)
     isos.push_back({float(f.code(iso.value)), iso.color, std::clamp(iso.opacity, 0.0f, 1.0f)});
   bakeLut();
@@ -66,7 +66,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.ambient = options.material.ambient;
   simdFrame.diffuse = options.material.diffuse;
   simdFrame.specular = options.material.specular;
-  simdFrame.termination = termination;
+  simdFrame.transmittanceFloor = transmittanceFloor;
   simdFrame.maxCode = float(field.maxCode());
 }
 

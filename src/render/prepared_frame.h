@@ -86,7 +86,7 @@ class PreparedFrame {
   std::vector<glm::vec3> lightDirs;  // world space, unit
   std::vector<float> lightIntensity;
   glm::vec3 viewDir;                 // towards the eye
-  float termination;
+  float transmittanceFloor;  // early termination once a ray lets this little through (below 0: never)
   CastFunction castFn;
   Compositing compositing;
   std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none

@@ -22,7 +22,7 @@ struct FrameData {
   const std::uint16_t* normals;  // padded like codes
   const float* shading;          // diffuse, specular per normal code
   float ambient, diffuse, specular;
-  float termination;
+  float transmittanceFloor;  // a ray stops when its transmittance falls to this
   float maxCode;
 };
 
@@ -36,6 +36,7 @@ struct Accum {
   float rgba[4];
   float depth;
   float max;
+  float transmittance;  // 1 - rgba[3] as FrontToBack keeps it
 };
 
 // Takes samples k in [k, end) (all inside the volume); returns how many were

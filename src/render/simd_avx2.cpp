@@ -89,20 +89,21 @@ inline int opaqueLanes(const FrameData& F, __m256i bin) {
   return _mm256_movemask_ps(_mm256_cmp_ps(alpha, _mm256_setzero_ps(), _CMP_NEQ_OQ));
 }
 
-// FrontToBack::add: false once opaque enough to stop
-inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128 sample, float t) {
-  float alpha = _mm_cvtss_f32(_mm_shuffle_ps(acc, acc, 0xFF));
-  acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(1.0f - alpha), sample));
-  alpha = _mm_cvtss_f32(_mm_shuffle_ps(acc, acc, 0xFF));
-  if (alpha >= 0.5f && a.depth == kInf) a.depth = t;
-  return alpha < F.termination;
+// FrontToBack::add: false once opaque enough to stop. `transmittance` is
+// the same number in all four lanes.
+inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128& transmittance, __m128 sample, float t) {
+  acc = _mm_add_ps(acc, _mm_mul_ps(transmittance, sample));
+  transmittance = _mm_mul_ps(transmittance, _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(sample, sample, 0xFF)));
+  const float left = _mm_cvtss_f32(transmittance);
+  if (left <= 0.5f && a.depth == kInf) a.depth = t;
+  return left > F.transmittanceFloor;
 }
 
 // dvr, and with Shaded dvr-shaded: the rgb lit by the shading table's
 // diffuse and specular interpolated at the sample.
 template <bool Wide, bool Shaded>
 int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
-  __m128 acc = _mm_loadu_ps(a.rgba);
+  __m128 acc = _mm_loadu_ps(a.rgba), transmittance = _mm_set1_ps(a.transmittance);
   const int first = k;
   alignas(32) int bins[8];
   alignas(32) float diffuse[8], specular[8];
@@ -115,11 +116,9 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
     const Lanes L = next;
     if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
     __m256i bin = lutBins(F, L.value);
-    const int n = end - k < 8 ? end - k : 8;
-    // adding zeros (premultiplied: no opacity, no colour) changes nothing,
-    // and only what shows is shaded: the lanes that show, in order
-    unsigned shows = unsigned(opaqueLanes(F, bin)) & ((1u << n) - 1);
-    if (!shows) continue;
+    // a group with nothing that shows is passed over (premultiplied: no
+    // opacity, no colour, adding it changes nothing) and only what shows is shaded
+    if (!(opaqueLanes(F, bin) & ((1u << (end - k < 8 ? end - k : 8)) - 1))) continue;
     _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     if constexpr (Shaded) {
       __m256i code[8];
@@ -133,8 +132,11 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
       _mm256_store_ps(diffuse, trilerp(d, L.fx, L.fy, L.fz));
       _mm256_store_ps(specular, trilerp(s, L.fx, L.fy, L.fz));
     }
-    for (; shows; shows &= shows - 1) {
-      const int j = __builtin_ctz(shows);
+    // Every lane up to n is composited, without a branch on its opacity
+    // (one on data that arrives this late is mispredicted often and costs
+    // more than the lanes it saves): a lane that does not show adds zero
+    // and keeps the transmittance, bit for bit as skipping it would.
+    auto sampleOf = [&](int j) {
       __m128 sample = _mm_loadu_ps(F.lut + 4 * bins[j]);
       if constexpr (Shaded) {
         const float ea = F.lut[4 * bins[j] + 3];
@@ -143,14 +145,33 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
                                 _mm_set1_ps(F.specular * specular[j] * ea));
         sample = _mm_blend_ps(lit, sample, 0x8);  // alpha stays e.a
       }
-      if (!over(F, a, acc, sample, r.t0 + float(k + j) * r.step)) {
+      return sample;
+    };
+    const int n = end - k < 8 ? end - k : 8;
+    __m128 groupAcc = acc, groupTransmittance = transmittance;
+    for (int j = 0; j < n; ++j) {
+      const __m128 sample = sampleOf(j);
+      groupAcc = _mm_add_ps(groupAcc, _mm_mul_ps(groupTransmittance, sample));
+      groupTransmittance = _mm_mul_ps(groupTransmittance, _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(sample, sample, 0xFF)));
+    }
+    // The transmittance only falls: if the ray neither became half opaque
+    // (its depth) nor stopped by the group's end, no lane did. Otherwise the
+    // group is taken again lane by lane to find which (once or twice a ray).
+    const float left = _mm_cvtss_f32(groupTransmittance);
+    if (left > F.transmittanceFloor && (left > 0.5f || a.depth != kInf)) {
+      acc = groupAcc, transmittance = groupTransmittance;
+      continue;
+    }
+    for (int j = 0; j < n; ++j)
+      if (!over(F, a, acc, transmittance, sampleOf(j), r.t0 + float(k + j) * r.step)) {
         _mm_storeu_ps(a.rgba, acc);
+        a.transmittance = _mm_cvtss_f32(transmittance);
         done = true;
         return k + j + 1 - first;
       }
-    }
   }
   _mm_storeu_ps(a.rgba, acc);
+  a.transmittance = _mm_cvtss_f32(transmittance);
   return end - first;
 }
 

@@ -12,6 +12,10 @@ namespace vol2 {
 
 struct FrontToBack {
   glm::vec4 acc{0};
+  // 1 - acc.a, kept as a product of its own: it only falls, so the SIMD
+  // kernel composites eight samples without a test between them and checks
+  // the depth and the termination once, at the end of the eight
+  float transmittance = 1;
   float depth = std::numeric_limits<float>::infinity();
   std::uint32_t surfaces = 0;  // the surfaces crossed, 4 bits each, oldest lowest
   int crossings = 0;
@@ -24,15 +28,17 @@ struct FrontToBack {
   // Add a premultiplied sample at world distance t; false once opaque enough
   // to stop (early ray termination).
   bool add(const PreparedFrame& f, glm::vec4 sample, float t) {
-    acc += (1.0f - acc.a) * sample;
+    acc += transmittance * sample;
+    transmittance *= 1.0f - sample.a;
     // the depth of a translucent ray is where it becomes half opaque
-    if (acc.a >= 0.5f && depth == std::numeric_limits<float>::infinity()) depth = t;
-    return acc.a < f.termination;
+    if (transmittance <= 0.5f && depth == std::numeric_limits<float>::infinity()) depth = t;
+    return transmittance > f.transmittanceFloor;
   }
-  simd::Accum toAccum() const { return {{acc.r, acc.g, acc.b, acc.a}, depth, 0}; }
+  simd::Accum toAccum() const { return {{acc.r, acc.g, acc.b, acc.a}, depth, 0, transmittance}; }
   void fromAccum(const simd::Accum& a) {
     acc = glm::vec4(a.rgba[0], a.rgba[1], a.rgba[2], a.rgba[3]);
     depth = a.depth;
+    transmittance = a.transmittance;
   }
   RaySegment segment() const {
     RaySegment out;
