@@ -219,7 +219,8 @@ TEST(EarlyTermination, SameImageFewerSamples) {
 // --- AVX2 runs of samples -------------------------------------------------
 
 // The eight-at-a-time kernels do the scalar code's float operations in the
-// same order: the image, the depths and the work must be the same exactly,
+// same order: the image, the depths and the work must be the same exactly
+// (the samples taken and passed over may split otherwise, see below),
 // for 8- and 16-bit codes, a dense and a sparse volume, each mode that has one,
 // the whole volume and a slab across x (whose stored box begins and ends
 // inside the rows: the kernels read each x pair at once, through the aprons).
@@ -245,8 +246,16 @@ TEST(Simd, SameImageBitForBit) {
           differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
                                                                (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
         EXPECT_EQ(differing, 0u) << mode << " volume " << which;
-        EXPECT_EQ(on.stats.samples, off.stats.samples) << mode;
-        EXPECT_EQ(on.stats.samplesSkipped, off.stats.samplesSkipped) << mode;
+        if (std::string(mode) == "mip") {
+          EXPECT_EQ(on.stats.samples, off.stats.samples) << mode;
+          EXPECT_EQ(on.stats.samplesSkipped, off.stats.samplesSkipped) << mode;
+        } else {
+          // the composite kernels judge cells eight samples at a time: they
+          // take some samples that the cell walk passes over (inactive,
+          // adding exact zeros), and the same positions in all
+          EXPECT_GE(on.stats.samples, off.stats.samples) << mode;
+          EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
+        }
         EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
         EXPECT_GT(on.stats.samples, 0u);
       }

@@ -68,6 +68,12 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.specular = options.material.specular;
   simdFrame.transmittanceFloor = transmittanceFloor;
   simdFrame.maxCode = float(field.maxCode());
+  if (options.emptySpaceSkipping) {
+    const Macrocells& c = field.cells();
+    simdFrame.cellActive = cellActive_.data();
+    for (int a = 0; a < 3; ++a) simdFrame.cellLast[a] = c.cells[a] - 1;
+    simdFrame.cellStride[0] = 1, simdFrame.cellStride[1] = c.cells.x, simdFrame.cellStride[2] = c.cells.x * c.cells.y;
+  }
 }
 
 PreparedFrame::~PreparedFrame() = default;
@@ -149,7 +155,7 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
 
 void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, float)) {
   const Macrocells& c = field.cells();
-  cellActive_.resize(c.lo.size());
+  cellActive_.assign(c.lo.size() + simd::kGatherPad, 0);  // padded for the kernels' 4-byte reads
   for (std::size_t i = 0; i < c.lo.size(); ++i)
     cellActive_[i] = active(*this, float(c.lo[i]), float(c.hi[i])) ? 1 : 0;
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());

@@ -64,6 +64,42 @@ struct CellWalk {
 // run's setup.
 constexpr int kFirstJoinedRun = 16, kLongestJoinedRun = 64;
 
+// The first sample from k on that lies in an active cell, or past the grid
+// (last + 1: none); the samples passed over count as skipped.
+inline int firstActiveSample(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
+  const glm::vec3 maxPos = glm::vec3(f.field.layout().dims - 1);
+  CellWalk cw(w, glm::clamp(w.at(k), glm::vec3(0), maxPos), f.field.cells());
+  const float invStep = 1.0f / w.step;
+  while (!f.cellActive(cw.index)) {
+    const int end = std::clamp(int(std::ceil(cw.exitT() * invStep)), k, last + 1);
+    stats.samplesSkipped += std::uint64_t(end - k);
+    k = end;
+    if (k > last || !cw.advance()) break;
+  }
+  return k;
+}
+
+// A ray of a compositing core without geometry, where the AVX2 kernel judges
+// the cells itself, eight samples at a time: a dense ray is one call, with no
+// walk ahead of its samples; the walk passes over the inactive cells between.
+template <class Core>
+RaySegment marchInKernel(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
+  typename Core::State s{};
+  simd::Accum acc = Core::toAccum(s);
+  const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step, w.t0};
+  const bool skipping = f.simdFrame.cellActive != nullptr;
+  bool finished = false;
+  while (k <= last && !finished) {
+    if (skipping && (k = firstActiveSample(f, w, k, last, stats)) > last) break;
+    const int taken = f.simdRun(f.simdFrame, ray, k, last + 1, acc, finished);
+    stats.samples += std::uint64_t(taken);
+    k += taken;
+  }
+  Core::fromAccum(s, acc);
+  if (finished) ++stats.raysTerminatedEarly;
+  return Core::finish(f, s);
+}
+
 template <class Core, class T>
 RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& stats) {
   typename Core::State s{};
@@ -101,6 +137,9 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   if (skipping) {
     f.clipToActive(w, k, last);
     stats.samplesSkipped += std::uint64_t(std::max(0, w.last - w.first + 1 - std::max(0, last - k + 1)));
+  }
+  if constexpr (Core::kCompositing == Compositing::Over && requires { Core::toAccum(s); }) {
+    if (f.simdRun && !w.hits) return marchInKernel<Core>(f, w, k, last, stats);
   }
   if (!compositeHitsBefore(k)) return done();
   int hitK = hit != hitsEnd ? hit->k : std::numeric_limits<int>::max();

@@ -24,6 +24,11 @@ struct FrameData {
   float ambient, diffuse, specular;
   float transmittanceFloor;  // a ray stops when its transmittance falls to this
   float maxCode;
+  // The frame's active macrocells (one byte each, padded like codes), or
+  // null: the composite kernels then judge no cells. A sample lies in cell
+  // min(floor(p) / 8, cellLast) per axis, at index sum of cell * cellStride.
+  const std::uint8_t* cellActive;
+  int cellLast[3], cellStride[3];
 };
 
 // One ray: p_k = origin + (t0 + k * step) * direction (RayWalk::at).
@@ -41,7 +46,10 @@ struct Accum {
 
 // Takes samples k in [k, end) (all inside the volume); returns how many were
 // taken, and sets `done` when the ray needs no more (opaque, or the maximum
-// reached the top of the range).
+// reached the top of the range). With FrameData::cellActive, the composite
+// kernels also stop (done unset) before a group of eight samples that lie in
+// inactive cells only, its first group excepted: the caller passes over the
+// cells that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
 struct Kernels {

@@ -21,6 +21,7 @@ struct Lanes {
   __m256i at[4];  // -x corners of (y0,z0), (y1,z0), (y0,z1), (y1,z1)
   __m256 fx, fy, fz;
   __m256 value;
+  __m256i cell;  // the macrocell's index (with FrameData::cellActive)
 };
 
 inline __m256 lerp(__m256 a, __m256 b, __m256 f) { return _mm256_add_ps(a, _mm256_mul_ps(_mm256_sub_ps(b, a), f)); }
@@ -69,6 +70,13 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
   __m256i z0 = table(2, iz), z1 = table(2, _mm256_add_epi32(iz, one));
   L.at[0] = _mm256_add_epi32(x0, _mm256_add_epi32(y0, z0)), L.at[1] = _mm256_add_epi32(x0, _mm256_add_epi32(y1, z0));
   L.at[2] = _mm256_add_epi32(x0, _mm256_add_epi32(y0, z1)), L.at[3] = _mm256_add_epi32(x0, _mm256_add_epi32(y1, z1));
+  if (F.cellActive) {
+    auto cellPart = [&](int a, __m256i i) {
+      __m256i c = _mm256_min_epi32(_mm256_srli_epi32(i, 3), _mm256_set1_epi32(F.cellLast[a]));
+      return a == 0 ? c : _mm256_mullo_epi32(c, _mm256_set1_epi32(F.cellStride[a]));
+    };
+    L.cell = _mm256_add_epi32(cellPart(0, ix), _mm256_add_epi32(cellPart(1, iy), cellPart(2, iz)));
+  }
   L.fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(ix));
   L.fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(iy));
   L.fz = _mm256_sub_ps(pz, _mm256_cvtepi32_ps(iz));
@@ -81,6 +89,13 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
 
 inline __m256i lutBins(const FrameData& F, __m256 value) {
   return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(value, _mm256_set1_ps(F.lutScale)), _mm256_set1_ps(0.5f)));
+}
+
+// bit j set: lane j lies in an active cell
+inline int activeLanes(const FrameData& F, __m256i cell) {
+  __m256i flag = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(F.cellActive), cell, 1),
+                                  _mm256_set1_epi32(0xFF));
+  return ~_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(flag, _mm256_setzero_si256()))) & 0xFF;
 }
 
 // bit j set: lane j's bin has an opacity above zero
@@ -115,10 +130,12 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
   for (; k < end; k += 8) {
     const Lanes L = next;
     if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
+    const unsigned lanes = (1u << (end - k < 8 ? end - k : 8)) - 1;
+    if (F.cellActive && k > first && !(activeLanes(F, L.cell) & lanes)) break;  // the caller skips from here
     __m256i bin = lutBins(F, L.value);
     // a group with nothing that shows is passed over (premultiplied: no
     // opacity, no colour, adding it changes nothing) and only what shows is shaded
-    if (!(opaqueLanes(F, bin) & ((1u << (end - k < 8 ? end - k : 8)) - 1))) continue;
+    if (!(opaqueLanes(F, bin) & lanes)) continue;
     _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     if constexpr (Shaded) {
       __m256i code[8];
@@ -172,7 +189,7 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
   }
   _mm_storeu_ps(a.rgba, acc);
   a.transmittance = _mm_cvtss_f32(transmittance);
-  return end - first;
+  return (k < end ? k : end) - first;
 }
 
 template <bool Wide>
