@@ -246,16 +246,10 @@ TEST(Simd, SameImageBitForBit) {
           differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
                                                                (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
         EXPECT_EQ(differing, 0u) << mode << " volume " << which;
-        if (std::string(mode) == "mip") {
-          EXPECT_EQ(on.stats.samples, off.stats.samples) << mode;
-          EXPECT_EQ(on.stats.samplesSkipped, off.stats.samplesSkipped) << mode;
-        } else {
-          // the composite kernels judge cells eight samples at a time: they
-          // take some samples that the cell walk passes over (inactive,
-          // adding exact zeros), and the same positions in all
-          EXPECT_GE(on.stats.samples, off.stats.samples) << mode;
-          EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
-        }
+        // the kernels judge cells eight samples at a time (mip by the maximum
+        // as it grows, the walk by the maximum where a run began): which
+        // positions are sampled and which passed over may differ, not how many
+        EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
         EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
         EXPECT_GT(on.stats.samples, 0u);
       }

@@ -71,6 +71,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   if (options.emptySpaceSkipping) {
     const Macrocells& c = field.cells();
     simdFrame.cellActive = cellActive_.data();
+    simdFrame.cellHi = c.hi.data();
     for (int a = 0; a < 3; ++a) simdFrame.cellLast[a] = c.cells[a] - 1;
     simdFrame.cellStride[0] = 1, simdFrame.cellStride[1] = c.cells.x, simdFrame.cellStride[2] = c.cells.x * c.cells.y;
   }

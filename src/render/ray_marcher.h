@@ -64,13 +64,15 @@ struct CellWalk {
 // run's setup.
 constexpr int kFirstJoinedRun = 16, kLongestJoinedRun = 64;
 
-// The first sample from k on that lies in an active cell, or past the grid
-// (last + 1: none); the samples passed over count as skipped.
-inline int firstActiveSample(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
+// The first sample from k on that lies in a cell worth visiting, or past the
+// grid (last + 1: none); the samples passed over count as skipped.
+template <class Worth>
+int firstSampleWorthVisiting(const PreparedFrame& f, const RayWalk& w, int k, int last, Worth worth,
+                             RenderStats& stats) {
   const glm::vec3 maxPos = glm::vec3(f.field.layout().dims - 1);
   CellWalk cw(w, glm::clamp(w.at(k), glm::vec3(0), maxPos), f.field.cells());
   const float invStep = 1.0f / w.step;
-  while (!f.cellActive(cw.index)) {
+  while (!worth(cw.index)) {
     const int end = std::clamp(int(std::ceil(cw.exitT() * invStep)), k, last + 1);
     stats.samplesSkipped += std::uint64_t(end - k);
     k = end;
@@ -79,18 +81,23 @@ inline int firstActiveSample(const PreparedFrame& f, const RayWalk& w, int k, in
   return k;
 }
 
-// A ray of a compositing core without geometry, where the AVX2 kernel judges
-// the cells itself, eight samples at a time: a dense ray is one call, with no
-// walk ahead of its samples; the walk passes over the inactive cells between.
+// A ray without geometry where the AVX2 kernel judges the cells itself,
+// eight samples at a time: a dense ray is one call, with no walk ahead of
+// its samples; the walk passes over the cells between calls.
 template <class Core>
 RaySegment marchInKernel(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
   typename Core::State s{};
   simd::Accum acc = Core::toAccum(s);
   const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step, w.t0};
+  const std::vector<std::uint16_t>& cellHi = f.field.cells().hi;
+  auto worth = [&](std::size_t ci) { return f.cellActive(ci) && Core::worthVisiting(s, cellHi[ci]); };
   const bool skipping = f.simdFrame.cellActive != nullptr;
   bool finished = false;
   while (k <= last && !finished) {
-    if (skipping && (k = firstActiveSample(f, w, k, last, stats)) > last) break;
+    if (skipping) {
+      Core::fromAccum(s, acc);  // what the cells are judged by (mip: the maximum so far)
+      if ((k = firstSampleWorthVisiting(f, w, k, last, worth, stats)) > last) break;
+    }
     const int taken = f.simdRun(f.simdFrame, ray, k, last + 1, acc, finished);
     stats.samples += std::uint64_t(taken);
     k += taken;
@@ -138,7 +145,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
     f.clipToActive(w, k, last);
     stats.samplesSkipped += std::uint64_t(std::max(0, w.last - w.first + 1 - std::max(0, last - k + 1)));
   }
-  if constexpr (Core::kCompositing == Compositing::Over && requires { Core::toAccum(s); }) {
+  if constexpr (requires { Core::toAccum(s); }) {
     if (f.simdRun && !w.hits) return marchInKernel<Core>(f, w, k, last, stats);
   }
   if (!compositeHitsBefore(k)) return done();

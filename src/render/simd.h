@@ -28,6 +28,7 @@ struct FrameData {
   // null: the composite kernels then judge no cells. A sample lies in cell
   // min(floor(p) / 8, cellLast) per axis, at index sum of cell * cellStride.
   const std::uint8_t* cellActive;
+  const std::uint16_t* cellHi;  // the cells' highest codes (mip: a cell below the maximum cannot raise it)
   int cellLast[3], cellStride[3];
 };
 
@@ -46,10 +47,10 @@ struct Accum {
 
 // Takes samples k in [k, end) (all inside the volume); returns how many were
 // taken, and sets `done` when the ray needs no more (opaque, or the maximum
-// reached the top of the range). With FrameData::cellActive, the composite
-// kernels also stop (done unset) before a group of eight samples that lie in
-// inactive cells only, its first group excepted: the caller passes over the
-// cells that follow and calls again.
+// reached the top of the range). With FrameData::cellActive, they also stop
+// (done unset) before a group of eight samples that lie only in cells that
+// cannot contribute (inactive; mip: none above the maximum), the first group
+// excepted: the caller passes over the cells that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
 struct Kernels {

@@ -98,6 +98,13 @@ inline int activeLanes(const FrameData& F, __m256i cell) {
   return ~_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(flag, _mm256_setzero_si256()))) & 0xFF;
 }
 
+// bit j set: lane j's cell holds a code above the maximum
+inline int cellsAbove(const FrameData& F, __m256i cell, float max) {
+  __m256i hi = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(F.cellHi), cell, 2),
+                                _mm256_set1_epi32(0xFFFF));
+  return _mm256_movemask_ps(_mm256_cmp_ps(_mm256_cvtepi32_ps(hi), _mm256_set1_ps(max), _CMP_GT_OQ));
+}
+
 // bit j set: lane j's bin has an opacity above zero
 inline int opaqueLanes(const FrameData& F, __m256i bin) {
   __m256 alpha = _mm256_i32gather_ps(F.lut + 3, _mm256_slli_epi32(bin, 2), 4);
@@ -200,6 +207,8 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
     Lanes L;
     sampleLanes<Wide>(F, r, k, end, L);
     const int n = end - k < 8 ? end - k : 8;
+    if (F.cellActive && k > first && !(cellsAbove(F, L.cell, a.max) & activeLanes(F, L.cell) & ((1 << n) - 1)))
+      break;  // the caller skips from here
     // nothing in these lanes beats the maximum: no lane needs looking at
     __m256 above = _mm256_cmp_ps(L.value, _mm256_set1_ps(a.max), _CMP_GT_OQ);
     if ((_mm256_movemask_ps(above) & ((1 << n) - 1)) == 0) continue;
@@ -212,7 +221,7 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
       }
     }
   }
-  return end - first;
+  return (k < end ? k : end) - first;
 }
 
 const Kernels kAvx2{&composite<false, false>, &composite<true, false>, &composite<false, true>,
