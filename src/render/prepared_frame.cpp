@@ -1,6 +1,7 @@
 #include "render/prepared_frame.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "render/core_function.h"
@@ -193,39 +194,47 @@ void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const 
   if (k1 < float(last)) last = std::min(last, int(std::ceil(k1)) + 1);
 }
 
-// Where a ray that meets the box [lo, hi] enters it (0 from inside).
-static double boxEntry(glm::dvec3 o, glm::dvec3 d, const glm::dvec3& lo, const glm::dvec3& hi) {
-  double t = 0;
-  for (int a = 0; a < 3; ++a)
-    if (d[a] != 0) t = std::max(t, std::min((lo[a] - o[a]) / d[a], (hi[a] - o[a]) / d[a]));
-  return t;
+// The distances [t0, t1] over which o + t d lies in the box [lo, hi] (t >= 0;
+// t0 > t1: it misses), with inv = 1 / d per axis (infinite where d is 0).
+static void clipToBox(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& inv, const glm::dvec3& lo,
+                      const glm::dvec3& hi, double& t0, double& t1) {
+  t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0) {
+      if (o[a] < lo[a] || o[a] > hi[a]) t0 = 1, t1 = 0;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) * inv[a], tb = (hi[a] - o[a]) * inv[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+}
+
+// The next double above t (std::nextafter towards infinity; a positive finite
+// t, as nearly always, without the call).
+static double nextUp(double t) {
+  return t > 0 && t < INFINITY ? std::bit_cast<double>(std::bit_cast<std::uint64_t>(t) + 1) : std::nextafter(t, INFINITY);
 }
 
 RayWalk PreparedFrame::walk(const Ray& ray) const {
   glm::dvec3 o = glm::dvec3(worldToIndex * glm::dvec4(ray.origin, 1.0));
   glm::dvec3 d = glm::dmat3(worldToIndex) * ray.direction;
   RayWalk w{glm::vec3(o), glm::vec3(d), step, 0, 0, -1, false, nullptr};
+  const glm::dvec3 inv = 1.0 / d;  // one divide per axis for every clip below
   // clip against the box of voxel centres [0, dims-1]
   const glm::ivec3 dims = field.layout().dims;
-  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    double hi = dims[a] - 1;
-    if (d[a] == 0) {
-      if (o[a] < 0 || o[a] > hi) return w;
-      continue;
-    }
-    double ta = (0 - o[a]) / d[a], tb = (hi - o[a]) / d[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-  }
+  double t0, t1;
+  clipToBox(o, d, inv, glm::dvec3(0), glm::dvec3(dims - 1), t0, t1);
   if (t0 > t1) return w;
   // sample 0 where the ray enters the whole volume (up to rounding, which
-  // truncation absorbs): the same on every rank
-  const double entry = boxEntry(o, d, field.wholeLo(), field.wholeHi());
+  // truncation absorbs): the same on every rank; a part's own box is not the whole's
+  double entry = t0, whole1;
+  if (field.wholeLo() != glm::dvec3(0) || field.wholeHi() != glm::dvec3(dims - 1))
+    clipToBox(o, d, inv, field.wholeLo(), field.wholeHi(), entry, whole1);
   w.t0 = float(entry);
   const int volumeFirst = 0;
   w.first = t0 <= entry ? volumeFirst : w.sampleAtOrAfter(t0);  // later: a part's own box
-  w.last = w.sampleAtOrAfter(std::nextafter(t1, INFINITY)) - 1;
+  w.last = w.sampleAtOrAfter(nextUp(t1)) - 1;
   if (w.first == volumeFirst) w.last = std::max(w.last, volumeFirst);  // the entry itself, however short the way
   // then to the slab's half-open range [begin, end) along its axis
   const Slab& slab = field.slab();
@@ -236,8 +245,8 @@ RayWalk PreparedFrame::walk(const Ray& ray) const {
       if (o[a] < lo || o[a] >= hi) w.last = w.first - 1;
     } else {
       // samples with lo <= o + t d < hi
-      double ta = (lo - o[a]) / d[a], tb = std::isinf(hi) ? (d[a] > 0 ? INFINITY : -INFINITY)
-                                                          : (hi - o[a]) / d[a];
+      double ta = (lo - o[a]) * inv[a], tb = std::isinf(hi) ? (d[a] > 0 ? INFINITY : -INFINITY)
+                                                            : (hi - o[a]) * inv[a];
       if (d[a] > 0) {
         w.first = std::max(w.first, w.sampleAtOrAfter(ta));
         if (!std::isinf(tb)) w.last = std::min(w.last, w.sampleAtOrAfter(tb) - 1);
