@@ -63,7 +63,8 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
   simdFrame.normals = field.normals();
-  simdFrame.shading = shadingTable.empty() ? nullptr : &shadingTable[0].x;
+  simdFrame.shading = shadingTable.empty() ? nullptr : shadingTable.data();
+  simdFrame.shadingScale = shadingScale;
   simdFrame.ambient = options.material.ambient;
   simdFrame.diffuse = options.material.diffuse;
   simdFrame.specular = options.material.specular;
@@ -111,9 +112,14 @@ void PreparedFrame::bakeShadingTable(bool needed) {
   // A voxel without gradient (homogeneous material) has no surface to light:
   // it shows its colour as if facing the light, so that the inside of a
   // uniform region does not speckle dark next to lit boundary voxels.
-  shadingTable.assign(0x10000, kNoGradientLight);
-  for (int code = 0; code < normal_code::kCount; ++code)
-    shadingTable[code] = lightAt(normal_code::decode(std::uint16_t(code)));
+  std::vector<glm::vec2> light(0x10000, kNoGradientLight);
+  float top = 0;
+  for (int code = 0; code < normal_code::kCount; ++code) light[code] = lightAt(normal_code::decode(std::uint16_t(code)));
+  for (glm::vec2 l : light) top = std::max({top, l.x, l.y});
+  shadingScale = top / 65535.0f;
+  auto fraction = [&](float v) { return top > 0 ? std::uint32_t(std::lround(v / top * 65535.0f)) : 0u; };
+  shadingTable.resize(light.size());
+  for (std::size_t i = 0; i < light.size(); ++i) shadingTable[i] = fraction(light[i].x) | fraction(light[i].y) << 16;
 }
 
 glm::vec2 PreparedFrame::lightAt(glm::vec3 n) const {
@@ -132,8 +138,11 @@ glm::vec2 PreparedFrame::lightAt(glm::vec3 n) const {
 glm::vec2 PreparedFrame::shadeFromTable(const std::uint32_t (&at)[8], glm::vec3 frac) const {
   const std::uint16_t* normals = field.normals();
   glm::vec2 v[8];
-  for (int i = 0; i < 8; ++i) v[i] = shadingTable[normals[at[i]]];
-  return trilerp(v, frac);
+  for (int i = 0; i < 8; ++i) {
+    const std::uint32_t packed = shadingTable[normals[at[i]]];
+    v[i] = glm::vec2(float(packed & 0xFFFF), float(packed >> 16));
+  }
+  return trilerp(v, frac) * shadingScale;
 }
 
 glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) const {

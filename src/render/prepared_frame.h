@@ -81,7 +81,11 @@ class PreparedFrame {
   float lutScale;       // code -> LUT bin
   std::vector<glm::vec4> lut;       // premultiplied colour, opacity per step
   std::vector<glm::vec3> colorLut;  // colour alone (MIP)
-  std::vector<glm::vec2> shadingTable;  // per normal code: diffuse, specular
+  // Per normal code: diffuse and specular as two 16-bit fractions of
+  // shadingScale (low half diffuse), so that one 4-byte read fetches both and
+  // the table takes half the cache of two floats.
+  std::vector<std::uint32_t> shadingTable;
+  float shadingScale = 0;
   std::vector<IsoLevel> isos;
   std::vector<glm::vec3> lightDirs;  // world space, unit
   std::vector<float> lightIntensity;

@@ -20,7 +20,8 @@ struct FrameData {
   const float* lut;                         // premultiplied rgba per bin, 4 floats
   float lutScale;
   const std::uint16_t* normals;  // padded like codes
-  const float* shading;          // diffuse, specular per normal code
+  const std::uint32_t* shading;  // diffuse, specular per normal code (PreparedFrame::shadingTable)
+  float shadingScale;
   float ambient, diffuse, specular;
   float transmittanceFloor;  // a ray stops when its transmittance falls to this
   float maxCode;

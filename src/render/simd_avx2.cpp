@@ -149,12 +149,13 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
       __m256 d[8], s[8];
       gatherCorners<true>(F.normals, L.at, code);
       for (int c = 0; c < 8; ++c) {
-        __m256i idx = _mm256_slli_epi32(code[c], 1);
-        d[c] = _mm256_i32gather_ps(F.shading, idx, 4);
-        s[c] = _mm256_i32gather_ps(F.shading + 1, idx, 4);
+        __m256i light = _mm256_i32gather_epi32(reinterpret_cast<const int*>(F.shading), code[c], 4);
+        d[c] = _mm256_cvtepi32_ps(_mm256_and_si256(light, _mm256_set1_epi32(0xFFFF)));
+        s[c] = _mm256_cvtepi32_ps(_mm256_srli_epi32(light, 16));
       }
-      _mm256_store_ps(diffuse, trilerp(d, L.fx, L.fy, L.fz));
-      _mm256_store_ps(specular, trilerp(s, L.fx, L.fy, L.fz));
+      const __m256 scale = _mm256_set1_ps(F.shadingScale);
+      _mm256_store_ps(diffuse, _mm256_mul_ps(trilerp(d, L.fx, L.fy, L.fz), scale));
+      _mm256_store_ps(specular, _mm256_mul_ps(trilerp(s, L.fx, L.fy, L.fz), scale));
     }
     // Every lane up to n is composited, without a branch on its opacity
     // (one on data that arrives this late is mispredicted often and costs
