@@ -84,6 +84,7 @@ class Caster {
       SampleRect part = rect.intersect(bandRect(grid_, band, map_.compositors));
       if (part.empty()) continue;
       msg::Segments m{spec_.frame, unit, slab_, part, {}};
+      m.segments.reserve(std::size_t(part.count()));
       for (int y = part.y0; y < part.y1; ++y)
         for (int x = part.x0; x < part.x1; ++x) {
           if (!castsSample(spec_, x, y)) continue;

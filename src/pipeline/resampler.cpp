@@ -2,7 +2,9 @@
 // bands into the sample grid and reconstructs the display-resolution image
 // with the frame's kernel (reconstruction.h); depth takes the nearest sample.
 // The frame's lines are drawn into the display image afterwards (paper Fig. 3).
+#include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
@@ -44,13 +46,16 @@ class Resampler {
 
   void take(const msg::BandDone& b) {
     if (b.frame != spec_.frame) return;
-    std::size_t i = 0;
-    for (int y = b.rect.y0; y < b.rect.y1; ++y)
-      for (int x = b.rect.x0; x < b.rect.x1; ++x, ++i) {
-        std::size_t s = std::size_t(y) * grid_.columns() + x;
-        rgba_.at(s) = b.rgba[i];
-        depth_.at(s) = b.depth[i];
-      }
+    const SampleRect r = b.rect.empty() ? SampleRect{} : b.rect.intersect({0, 0, grid_.columns(), grid_.rows()});
+    const std::size_t row = std::size_t(r.x1 - r.x0);
+    if (!b.rect.empty() && (r.count() != b.rect.count() || b.rgba.size() != std::size_t(r.count()) ||
+                            b.depth.size() != b.rgba.size()))
+      throw std::runtime_error("band outside the sample grid");
+    for (int y = r.y0; y < r.y1; ++y) {  // row by row
+      const std::size_t from = std::size_t(y - r.y0) * row, to = std::size_t(y) * grid_.columns() + r.x0;
+      std::copy_n(b.rgba.begin() + from, row, rgba_.begin() + to);
+      std::copy_n(b.depth.begin() + from, row, depth_.begin() + to);
+    }
     compositeSeconds_ += b.seconds;
     if (--bandsMissing_ == 0) finish();
   }
