@@ -200,26 +200,36 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
   return (k < end ? k : end) - first;
 }
 
+// The largest of eight values, in every lane.
+inline __m256 laneMax(__m256 v) {
+  v = _mm256_max_ps(v, _mm256_permute2f128_ps(v, v, 1));
+  v = _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+
+// The scalar loop raises the maximum at each larger value: after a group it
+// is the group's largest, at the first lane that holds it; and it stops at
+// the first lane that reaches the top of the range, which is that lane too.
+// Lanes past the run's end repeat its last sample, which changes neither.
 template <bool Wide>
 int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& done) {
   const int first = k;
-  alignas(32) float value[8];
+  Lanes next;  // read ahead, as composite() does
+  sampleLanes<Wide>(F, r, k, end, next);
   for (; k < end; k += 8) {
-    Lanes L;
-    sampleLanes<Wide>(F, r, k, end, L);
+    const Lanes L = next;
+    if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
     const int n = end - k < 8 ? end - k : 8;
     if (F.cellActive && k > first && !(cellsAbove(F, L.cell, a.max) & activeLanes(F, L.cell) & ((1 << n) - 1)))
       break;  // the caller skips from here
-    // nothing in these lanes beats the maximum: no lane needs looking at
-    __m256 above = _mm256_cmp_ps(L.value, _mm256_set1_ps(a.max), _CMP_GT_OQ);
-    if ((_mm256_movemask_ps(above) & ((1 << n) - 1)) == 0) continue;
-    _mm256_store_ps(value, L.value);
-    for (int j = 0; j < n; ++j) {
-      if (value[j] > a.max) a.max = value[j], a.depth = r.t0 + float(k + j) * r.step;
-      if (!(a.max < F.maxCode)) {
-        done = true;
-        return k + j + 1 - first;
-      }
+    const __m256 top = laneMax(L.value);
+    const float groupMax = _mm256_cvtss_f32(top);
+    if (!(groupMax > a.max)) continue;
+    const int j = __builtin_ctz(unsigned(_mm256_movemask_ps(_mm256_cmp_ps(L.value, top, _CMP_EQ_OQ))));
+    a.max = groupMax, a.depth = r.t0 + float(k + j) * r.step;
+    if (!(a.max < F.maxCode)) {
+      done = true;
+      return k + j + 1 - first;
     }
   }
   return (k < end ? k : end) - first;
