@@ -62,6 +62,9 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   }
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
+  simdFrame.opaqueFirst = kLutSize, simdFrame.opaqueLast = -1;
+  for (int b = 0; b < kLutSize; ++b)
+    if (lut[b].a > 0) simdFrame.opaqueFirst = std::min(simdFrame.opaqueFirst, b), simdFrame.opaqueLast = b;
   simdFrame.normals = field.normals();
   simdFrame.shading = shadingTable.empty() ? nullptr : shadingTable.data();
   simdFrame.shadingScale = shadingScale;

@@ -19,6 +19,7 @@ struct FrameData {
   int brickStride[3], voxelStride[3];
   const float* lut;                         // premultiplied rgba per bin, 4 floats
   float lutScale;
+  int opaqueFirst, opaqueLast;  // the first and last bins with an opacity above zero (first > last: none)
   const std::uint16_t* normals;  // padded like codes
   const std::uint32_t* shading;  // diffuse, specular per normal code (PreparedFrame::shadingTable)
   float shadingScale;
@@ -48,10 +49,11 @@ struct Accum {
 
 // Takes samples k in [k, end) (all inside the volume); returns how many were
 // taken, and sets `done` when the ray needs no more (opaque, or the maximum
-// reached the top of the range). With FrameData::cellActive, they also stop
-// (done unset) before a group of eight samples that lie only in cells that
-// cannot contribute (inactive; mip: none above the maximum), the first group
-// excepted: the caller passes over the cells that follow and calls again.
+// reached the top of the range). With FrameData::cellActive, they may also
+// stop (done unset) before a group of eight samples that begins and ends in
+// cells that cannot contribute (inactive; mip: none above the maximum), never
+// before the first group: the caller passes over the cells that follow and
+// calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
 struct Kernels {

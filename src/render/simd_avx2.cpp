@@ -91,24 +91,29 @@ inline __m256i lutBins(const FrameData& F, __m256 value) {
   return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(value, _mm256_set1_ps(F.lutScale)), _mm256_set1_ps(0.5f)));
 }
 
-// bit j set: lane j lies in an active cell
-inline int activeLanes(const FrameData& F, __m256i cell) {
-  __m256i flag = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(F.cellActive), cell, 1),
-                                  _mm256_set1_epi32(0xFF));
-  return ~_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(flag, _mm256_setzero_si256()))) & 0xFF;
+// Whether a group's first and last samples (of n) lie in cells that cannot
+// contribute (inactive; mip: none above the maximum): then it is worth
+// handing the ray back to the cell walk, which passes over what it can. Only
+// a hint (a stop that was not worth it costs a call), so two reads do, where
+// a gather per group would cost more than the stops save.
+inline bool endsInInactiveCells(const FrameData& F, __m256i cell, int n) {
+  alignas(32) int at[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(at), cell);
+  return !F.cellActive[at[0]] && !F.cellActive[at[n - 1]];
+}
+inline bool endsInCellsBelow(const FrameData& F, __m256i cell, int n, float max) {
+  alignas(32) int at[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(at), cell);
+  auto below = [&](int c) { return !F.cellActive[c] || !(float(F.cellHi[c]) > max); };
+  return below(at[0]) && below(at[n - 1]);
 }
 
-// bit j set: lane j's cell holds a code above the maximum
-inline int cellsAbove(const FrameData& F, __m256i cell, float max) {
-  __m256i hi = _mm256_and_si256(_mm256_i32gather_epi32(reinterpret_cast<const int*>(F.cellHi), cell, 2),
-                                _mm256_set1_epi32(0xFFFF));
-  return _mm256_movemask_ps(_mm256_cmp_ps(_mm256_cvtepi32_ps(hi), _mm256_set1_ps(max), _CMP_GT_OQ));
-}
-
-// bit j set: lane j's bin has an opacity above zero
-inline int opaqueLanes(const FrameData& F, __m256i bin) {
-  __m256 alpha = _mm256_i32gather_ps(F.lut + 3, _mm256_slli_epi32(bin, 2), 4);
-  return _mm256_movemask_ps(_mm256_cmp_ps(alpha, _mm256_setzero_ps(), _CMP_NEQ_OQ));
+// bit j set: lane j's bin lies in the transfer function's opaque range (it
+// may show; a bin there with no opacity adds zeros). Compares, not a gather.
+inline int mayShowLanes(const FrameData& F, __m256i bin) {
+  const __m256i in = _mm256_and_si256(_mm256_cmpgt_epi32(bin, _mm256_set1_epi32(F.opaqueFirst - 1)),
+                                      _mm256_cmpgt_epi32(_mm256_set1_epi32(F.opaqueLast + 1), bin));
+  return _mm256_movemask_ps(_mm256_castsi256_ps(in));
 }
 
 // FrontToBack::add: false once opaque enough to stop. `transmittance` is
@@ -137,12 +142,12 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
   for (; k < end; k += 8) {
     const Lanes L = next;
     if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
-    const unsigned lanes = (1u << (end - k < 8 ? end - k : 8)) - 1;
-    if (F.cellActive && k > first && !(activeLanes(F, L.cell) & lanes)) break;  // the caller skips from here
+    const int n = end - k < 8 ? end - k : 8;
+    if (F.cellActive && k > first && endsInInactiveCells(F, L.cell, n)) break;  // the caller skips from here
     __m256i bin = lutBins(F, L.value);
-    // a group with nothing that shows is passed over (premultiplied: no
-    // opacity, no colour, adding it changes nothing) and only what shows is shaded
-    if (!(opaqueLanes(F, bin) & lanes)) continue;
+    // a group with nothing that may show is passed over (premultiplied: no
+    // opacity, no colour, adding it changes nothing) and only such a group is shaded
+    if (!(mayShowLanes(F, bin) & ((1 << n) - 1))) continue;
     _mm256_store_si256(reinterpret_cast<__m256i*>(bins), bin);
     if constexpr (Shaded) {
       __m256i code[8];
@@ -172,7 +177,6 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
       }
       return sample;
     };
-    const int n = end - k < 8 ? end - k : 8;
     __m128 groupAcc = acc, groupTransmittance = transmittance;
     for (int j = 0; j < n; ++j) {
       const __m128 sample = sampleOf(j);
@@ -220,8 +224,7 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
     const Lanes L = next;
     if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
     const int n = end - k < 8 ? end - k : 8;
-    if (F.cellActive && k > first && !(cellsAbove(F, L.cell, a.max) & activeLanes(F, L.cell) & ((1 << n) - 1)))
-      break;  // the caller skips from here
+    if (F.cellActive && k > first && endsInCellsBelow(F, L.cell, n, a.max)) break;  // the caller skips from here
     const __m256 top = laneMax(L.value);
     const float groupMax = _mm256_cvtss_f32(top);
     if (!(groupMax > a.max)) continue;
