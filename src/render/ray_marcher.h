@@ -3,7 +3,10 @@
 // through the macrocell grid cell by cell (3-D DDA): a cell that cannot
 // contribute is passed over in one jump (its sample positions are counted as
 // skipped), the samples of a useful cell are taken back to back with no
-// further checks. Sample positions do not depend on skipping.
+// further checks. Where an AVX2 kernel runs the mode and the ray hits no
+// geometry, the kernel judges the cells as it goes and the walk only passes
+// over the cells between its calls (marchInKernel). Sample positions do not
+// depend on skipping.
 #include <algorithm>
 #include <cmath>
 #include <limits>
