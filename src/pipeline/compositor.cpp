@@ -81,11 +81,14 @@ class Compositor {
 
   void take(const msg::Segments& m) {
     if (m.frame != spec_.frame) return;
+    // checked once, so that the loop below needs no check per sample
+    if (m.slab < 0 || m.slab >= map_.slabs || m.rect.empty() || m.rect.intersect(rect_).count() != m.rect.count())
+      throw std::runtime_error("segments outside the band");
     std::size_t i = 0;
     for (int y = m.rect.y0; y < m.rect.y1 && i < m.segments.size(); ++y)
       for (int x = m.rect.x0; x < m.rect.x1 && i < m.segments.size(); ++x) {
-        int slot = slot_.at(local(x, y));
-        if (slot >= 0) parts_.at(std::size_t(slot) * map_.slabs + m.slab) = m.segments[i++];
+        int slot = slot_[local(x, y)];
+        if (slot >= 0) parts_[std::size_t(slot) * map_.slabs + m.slab] = m.segments[i++];
       }
     missing_ -= std::min(missing_, m.segments.size());
     if (missing_ == 0) finish();
