@@ -91,21 +91,16 @@ inline __m256i lutBins(const FrameData& F, __m256 value) {
   return _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(value, _mm256_set1_ps(F.lutScale)), _mm256_set1_ps(0.5f)));
 }
 
-// Whether a group's first and last samples (of n) lie in cells that cannot
-// contribute (inactive; mip: none above the maximum): then it is worth
-// handing the ray back to the cell walk, which passes over what it can. Only
-// a hint (a stop that was not worth it costs a call), so two reads do, where
-// a gather per group would cost more than the stops save.
-inline bool endsInInactiveCells(const FrameData& F, __m256i cell, int n) {
+// Whether the cells of a group's first and last samples (of n) both fail
+// `useful`: then it is worth handing the ray back to the cell walk, which
+// passes over what it can. Only a hint (a stop that was not worth it costs a
+// call), so two reads do, where a gather per group would cost more than the
+// stops save.
+template <class Useful>
+inline bool endsInUselessCells(__m256i cell, int n, Useful useful) {
   alignas(32) int at[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(at), cell);
-  return !F.cellActive[at[0]] && !F.cellActive[at[n - 1]];
-}
-inline bool endsInCellsBelow(const FrameData& F, __m256i cell, int n, float max) {
-  alignas(32) int at[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(at), cell);
-  auto below = [&](int c) { return !F.cellActive[c] || !(float(F.cellHi[c]) > max); };
-  return below(at[0]) && below(at[n - 1]);
+  return !useful(at[0]) && !useful(at[n - 1]);
 }
 
 // bit j set: lane j's bin lies in the transfer function's opaque range (it
@@ -116,11 +111,15 @@ inline int mayShowLanes(const FrameData& F, __m256i bin) {
   return _mm256_movemask_ps(_mm256_castsi256_ps(in));
 }
 
-// FrontToBack::add: false once opaque enough to stop. `transmittance` is
-// the same number in all four lanes.
-inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128& transmittance, __m128 sample, float t) {
+// FrontToBack::add's blend; `transmittance` is the same number in all four lanes.
+inline void blend(__m128& acc, __m128& transmittance, __m128 sample) {
   acc = _mm_add_ps(acc, _mm_mul_ps(transmittance, sample));
   transmittance = _mm_mul_ps(transmittance, _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(sample, sample, 0xFF)));
+}
+
+// FrontToBack::add: false once opaque enough to stop.
+inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128& transmittance, __m128 sample, float t) {
+  blend(acc, transmittance, sample);
   const float left = _mm_cvtss_f32(transmittance);
   if (left <= 0.5f && a.depth == kInf) a.depth = t;
   return left > F.transmittanceFloor;
@@ -143,7 +142,8 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
     const Lanes L = next;
     if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
     const int n = end - k < 8 ? end - k : 8;
-    if (F.cellActive && k > first && endsInInactiveCells(F, L.cell, n)) break;  // the caller skips from here
+    if (F.cellActive && k > first && endsInUselessCells(L.cell, n, [&](int c) { return F.cellActive[c] != 0; }))
+      break;  // the caller skips from here
     __m256i bin = lutBins(F, L.value);
     // a group with nothing that may show is passed over (premultiplied: no
     // opacity, no colour, adding it changes nothing) and only such a group is shaded
@@ -178,11 +178,7 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
       return sample;
     };
     __m128 groupAcc = acc, groupTransmittance = transmittance;
-    for (int j = 0; j < n; ++j) {
-      const __m128 sample = sampleOf(j);
-      groupAcc = _mm_add_ps(groupAcc, _mm_mul_ps(groupTransmittance, sample));
-      groupTransmittance = _mm_mul_ps(groupTransmittance, _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(sample, sample, 0xFF)));
-    }
+    for (int j = 0; j < n; ++j) blend(groupAcc, groupTransmittance, sampleOf(j));
     // The transmittance only falls: if the ray neither became half opaque
     // (its depth) nor stopped by the group's end, no lane did. Otherwise the
     // group is taken again lane by lane to find which (once or twice a ray).
@@ -224,7 +220,8 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
     const Lanes L = next;
     if (k + 8 < end) sampleLanes<Wide>(F, r, k + 8, end, next);
     const int n = end - k < 8 ? end - k : 8;
-    if (F.cellActive && k > first && endsInCellsBelow(F, L.cell, n, a.max)) break;  // the caller skips from here
+    auto above = [&](int c) { return F.cellActive[c] && float(F.cellHi[c]) > a.max; };  // could raise the maximum
+    if (F.cellActive && k > first && endsInUselessCells(L.cell, n, above)) break;  // the caller skips from here
     const __m256 top = laneMax(L.value);
     const float groupMax = _mm256_cvtss_f32(top);
     if (!(groupMax > a.max)) continue;
