@@ -82,7 +82,7 @@ class Compositor {
   void take(const msg::Segments& m) {
     if (m.frame != spec_.frame) return;
     // checked once, so that the loop below needs no check per sample
-    if (m.slab < 0 || m.slab >= map_.slabs || m.rect.empty() || m.rect.intersect(rect_).count() != m.rect.count())
+    if (m.slab < 0 || m.slab >= map_.slabs || !m.rect.inside(rect_))
       throw std::runtime_error("segments outside the band");
     std::size_t i = 0;
     for (int y = m.rect.y0; y < m.rect.y1 && i < m.segments.size(); ++y)
@@ -149,8 +149,8 @@ class Compositor {
 
   void take(const msg::RefinedPart& m) {
     if (m.frame != spec_.frame) return;
-    SampleRect part = m.rect.intersect(rect_);
-    if (part.count() != m.rect.count() || m.rgba.size() != std::size_t(part.count()) || m.depth.size() != m.rgba.size())
+    const SampleRect& part = m.rect;
+    if (!part.inside(rect_) || m.rgba.size() != std::size_t(part.count()) || m.depth.size() != m.rgba.size())
       throw std::runtime_error("refined part outside the band");
     std::size_t i = 0;
     for (int y = part.y0; y < part.y1; ++y)

@@ -46,12 +46,12 @@ class Resampler {
 
   void take(const msg::BandDone& b) {
     if (b.frame != spec_.frame) return;
-    const SampleRect r = b.rect.empty() ? SampleRect{} : b.rect.intersect({0, 0, grid_.columns(), grid_.rows()});
-    const std::size_t row = std::size_t(r.x1 - r.x0);
-    if (!b.rect.empty() && (r.count() != b.rect.count() || b.rgba.size() != std::size_t(r.count()) ||
-                            b.depth.size() != b.rgba.size()))
+    const SampleRect& r = b.rect;
+    if (!r.empty() && (!r.inside({0, 0, grid_.columns(), grid_.rows()}) || b.rgba.size() != std::size_t(r.count()) ||
+                       b.depth.size() != b.rgba.size()))
       throw std::runtime_error("band outside the sample grid");
-    for (int y = r.y0; y < r.y1; ++y) {  // row by row
+    const std::size_t row = r.empty() ? 0 : std::size_t(r.x1 - r.x0);
+    for (int y = r.y0; y < r.y1 && row > 0; ++y) {  // row by row
       const std::size_t from = std::size_t(y - r.y0) * row, to = std::size_t(y) * grid_.columns() + r.x0;
       std::copy_n(b.rgba.begin() + from, row, rgba_.begin() + to);
       std::copy_n(b.depth.begin() + from, row, depth_.begin() + to);

@@ -25,6 +25,8 @@ struct SampleRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   int count() const { return (x1 - x0) * (y1 - y0); }
   bool empty() const { return x1 <= x0 || y1 <= y0; }
+  // non-empty and wholly inside o
+  bool inside(const SampleRect& o) const { return !empty() && x0 >= o.x0 && y0 >= o.y0 && x1 <= o.x1 && y1 <= o.y1; }
   SampleRect intersect(const SampleRect& o) const;
   template <class A> void fields(A& a) { a(x0, y0, x1, y1); }
 };

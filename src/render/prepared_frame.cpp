@@ -62,9 +62,10 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   }
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
-  simdFrame.opaqueFirst = kLutSize, simdFrame.opaqueLast = -1;
-  for (int b = 0; b < kLutSize; ++b)
-    if (lut[b].a > 0) simdFrame.opaqueFirst = std::min(simdFrame.opaqueFirst, b), simdFrame.opaqueLast = b;
+  // from the prefix count of opaque bins: where it first rises, and where it reaches its total
+  const auto count = opaqueBins_.begin();
+  simdFrame.opaqueFirst = int(std::upper_bound(count, opaqueBins_.end(), 0) - count) - 1;
+  simdFrame.opaqueLast = int(std::lower_bound(count, opaqueBins_.end(), opaqueBins_.back()) - count) - 1;
   simdFrame.normals = field.normals();
   simdFrame.shading = shadingTable.empty() ? nullptr : shadingTable.data();
   simdFrame.shadingScale = shadingScale;
@@ -169,7 +170,7 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
 
 void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, float)) {
   const Macrocells& c = field.cells();
-  cellActive_.assign(c.lo.size() + simd::kGatherPad, 0);  // padded for the kernels' 4-byte reads
+  cellActive_.resize(c.lo.size());
   for (std::size_t i = 0; i < c.lo.size(); ++i)
     cellActive_[i] = active(*this, float(c.lo[i]), float(c.hi[i])) ? 1 : 0;
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());

@@ -67,6 +67,10 @@ struct CellWalk {
 // run's setup.
 constexpr int kFirstJoinedRun = 16, kLongestJoinedRun = 64;
 
+inline simd::RayData rayDataOf(const RayWalk& w) {
+  return {w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step, w.t0};
+}
+
 // The first sample from k on that lies in a cell worth visiting, or past the
 // grid (last + 1: none); the samples passed over count as skipped.
 template <class Worth>
@@ -91,7 +95,7 @@ template <class Core>
 RaySegment marchInKernel(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
   typename Core::State s{};
   simd::Accum acc = Core::toAccum(s);
-  const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step, w.t0};
+  const simd::RayData ray = rayDataOf(w);
   const std::vector<std::uint16_t>& cellHi = f.field.cells().hi;
   auto worth = [&](std::size_t ci) { return f.cellActive(ci) && Core::worthVisiting(s, cellHi[ci]); };
   const bool skipping = f.simdFrame.cellActive != nullptr;
@@ -154,7 +158,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   if (!compositeHitsBefore(k)) return done();
   int hitK = hit != hitsEnd ? hit->k : std::numeric_limits<int>::max();
 
-  const simd::RayData ray{w.origin.x, w.origin.y, w.origin.z, w.direction.x, w.direction.y, w.direction.z, w.step, w.t0};
+  const simd::RayData ray = rayDataOf(w);
   CellWalk cw(w, glm::clamp(w.at(std::min(k, w.last)), glm::vec3(0), maxPos), grid);
   const float invStep = 1.0f / w.step;  // a multiply per cell instead of a divide
   bool resumed = true;  // the sample before k was not taken

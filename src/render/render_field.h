@@ -49,7 +49,7 @@ struct BrickLayout {
 struct Macrocells {
   static constexpr int kCell = 8;
   glm::ivec3 cells{0};
-  std::vector<std::uint16_t> lo, hi;  // per cell (hi padded for simd.h's 4-byte reads: lo.size() cells)
+  std::vector<std::uint16_t> lo, hi;
   std::size_t index(int cx, int cy, int cz) const {
     return (std::size_t(cz) * cells.y + cy) * cells.x + cx;
   }

@@ -26,8 +26,8 @@ struct FrameData {
   float ambient, diffuse, specular;
   float transmittanceFloor;  // a ray stops when its transmittance falls to this
   float maxCode;
-  // The frame's active macrocells (one byte each, padded like codes), or
-  // null: the composite kernels then judge no cells. A sample lies in cell
+  // The frame's active macrocells (one byte each), or null: the kernels
+  // then judge no cells. A sample lies in cell
   // min(floor(p) / 8, cellLast) per axis, at index sum of cell * cellStride.
   const std::uint8_t* cellActive;
   const std::uint16_t* cellHi;  // the cells' highest codes (mip: a cell below the maximum cannot raise it)
