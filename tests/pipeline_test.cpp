@@ -148,6 +148,10 @@ TEST(Pipeline, ASlowCasterGetsFewerUnitsAndTheFrameStillCompletes) {
   vol2::Volume v = testVolume();
   vol2::RenderOptions o = optionsFor(v, "dvr");
   o.width = o.height = 128;
+  // a fine step, so that the frame lasts well beyond one of the slow caster's
+  // delays: a frame shorter than a scheduler's hiccup under load let a fast
+  // caster that was not run in time end with as few units as the slow one
+  o.stepVoxels = 0.125;
   vol2::PipelineShape shape{3, 2, 1, vol2::Balance::Rows};
   shape.slowCaster = 0;
   shape.slowCasterSeconds = 0.02;
