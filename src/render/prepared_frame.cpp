@@ -35,6 +35,8 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   compositing = core->compositing;
   worldToIndex = f.worldToIndex();
   step = float(opt.stepVoxels * f.minSpacing());
+  invStep_ = 1.0 / double(step);
+  prepareIndexRays();
   lutScale = float((kLutSize - 1) / f.maxCode());
   transmittanceFloor = opt.earlyTermination ? 1.0f - opt.terminationOpacity : -1.0f;
   for (const auto& iso : opt.isos)
@@ -84,6 +86,17 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
 }
 
 PreparedFrame::~PreparedFrame() = default;
+
+void PreparedFrame::prepareIndexRays() {
+  const PixelRays& p = pixelRays;
+  const glm::dmat3 toIndex(worldToIndex);
+  // PixelRays::ray's u = cx + (2x/width - 1) halfW, v = cy + (1 - 2y/height) halfH
+  indexRays_ = {glm::dvec3(worldToIndex * glm::dvec4(p.eye, 1.0)), toIndex * p.forward, toIndex * p.right,
+                toIndex * p.up, p.cx - p.halfW, 2.0 * p.halfW / p.width, p.cy + p.halfH, -2.0 * p.halfH / p.height};
+  const glm::ivec3 dims = field.layout().dims;
+  partOfWhole_ = field.wholeLo() != glm::dvec3(0) || field.wholeHi() != glm::dvec3(dims - 1);
+  slabClips_ = !field.slab().isLast(dims) || field.slab().begin > 0;
+}
 
 void PreparedFrame::bakeLut() {
   double unit = options.opacityUnitDistance > 0 ? options.opacityUnitDistance : field.minSpacing();
@@ -229,10 +242,14 @@ static double nextUp(double t) {
   return t > 0 && t < INFINITY ? std::bit_cast<double>(std::bit_cast<std::uint64_t>(t) + 1) : std::nextafter(t, INFINITY);
 }
 
-RayWalk PreparedFrame::walk(const Ray& ray) const {
-  glm::dvec3 o = glm::dvec3(worldToIndex * glm::dvec4(ray.origin, 1.0));
-  glm::dvec3 d = glm::dmat3(worldToIndex) * ray.direction;
-  RayWalk w{glm::vec3(o), glm::vec3(d), step, 0, 0, -1, false, nullptr};
+RayWalk PreparedFrame::walk(double x, double y) const {
+  const IndexRays& r = indexRays_;
+  const double u = r.u0 + x * r.du, v = r.v0 + y * r.dv;
+  return walk(r.eye, (r.forward + u * r.right + v * r.up) * (1.0 / std::sqrt(1.0 + u * u + v * v)));
+}
+
+RayWalk PreparedFrame::walk(const glm::dvec3& o, const glm::dvec3& d) const {
+  RayWalk w{glm::vec3(o), glm::vec3(d), step, invStep_, 0, 0, -1, false, nullptr};
   const glm::dvec3 inv = 1.0 / d;  // one divide per axis for every clip below
   // clip against the box of voxel centres [0, dims-1]
   const glm::ivec3 dims = field.layout().dims;
@@ -242,7 +259,7 @@ RayWalk PreparedFrame::walk(const Ray& ray) const {
   // sample 0 where the ray enters the whole volume (up to rounding, which
   // truncation absorbs): the same on every rank; a part's own box is not the whole's
   double entry = t0, whole1;
-  if (field.wholeLo() != glm::dvec3(0) || field.wholeHi() != glm::dvec3(dims - 1))
+  if (partOfWhole_)
     clipToBox(o, d, inv, field.wholeLo(), field.wholeHi(), entry, whole1);
   w.t0 = float(entry);
   const int volumeFirst = 0;
@@ -252,7 +269,7 @@ RayWalk PreparedFrame::walk(const Ray& ray) const {
   // then to the slab's half-open range [begin, end) along its axis
   const Slab& slab = field.slab();
   const int a = slab.axis;
-  if (!slab.isLast(dims) || slab.begin > 0) {
+  if (slabClips_) {
     double lo = slab.begin, hi = slab.isLast(dims) ? INFINITY : slab.end;
     if (d[a] == 0) {
       if (o[a] < lo || o[a] >= hi) w.last = w.first - 1;

@@ -39,17 +39,18 @@ class PreparedFrame {
   PreparedFrame(const RenderField& field, const Camera& camera, const RenderOptions& options);
 
   ~PreparedFrame();
-  RayWalk walk(const Ray& ray) const;  // index space, clipped to the volume and the slab
+  // The ray through image point (x, y) (as pixelRays.ray) in index space,
+  // clipped to the volume and the slab.
+  RayWalk walk(double x, double y) const;
   // The ray through image point (x, y); with geometry, it tests `triangles`
   // (indices, see FrameGeometry::trianglesIn) or all when null.
   RaySegment cast(double x, double y, RenderStats& stats,
                   const std::vector<std::uint32_t>* triangles = nullptr) const {
-    const Ray ray = pixelRays.ray(x, y);
-    RayWalk w = walk(ray);
+    RayWalk w = walk(x, y);
     ++stats.rays;
     if (!geometry) return castFn(*this, w, stats);
     RayHits hits;
-    geometry->collect(ray, w, triangles, hits);
+    geometry->collect(pixelRays.ray(x, y), w, triangles, hits);
     if (hits.count > 0) w.hits = &hits;
     return castFn(*this, w, stats);
   }
@@ -98,10 +99,22 @@ class PreparedFrame {
   simd::FrameData simdFrame{};
 
  private:
+  void prepareIndexRays();
   void bakeLut();
   void bakeShadingTable(bool needed);
   void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));
   void chooseSimd(const CoreEntry& core);
+  RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction) const;  // index space
+  // pixelRays in index space, so that a ray costs no matrix product: the
+  // eye, and the direction through (x, y) as forward + u right + v up with
+  // u = u0 + x du, v = v0 + y dv (world length sqrt(1 + u^2 + v^2)).
+  struct IndexRays {
+    glm::dvec3 eye, forward, right, up;
+    double u0, du, v0, dv;
+  } indexRays_;
+  bool partOfWhole_ = false;  // the field's box is a part of the whole volume's (MPI)
+  bool slabClips_ = false;    // the slab leaves out some of the volume
+  double invStep_;
   std::vector<std::uint8_t> cellActive_;
   bool activeBoxClips_ = false;  // the box leaves out some of the grid
   glm::vec3 activeLo_{0}, activeHi_{0};

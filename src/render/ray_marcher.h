@@ -33,7 +33,7 @@ struct CellWalk {
   CellWalk(const RayWalk& w, glm::vec3 start, const Macrocells& grid) {
     constexpr float c = float(Macrocells::kCell);
     const glm::ivec3 cells = grid.cells;
-    const glm::ivec3 cell = glm::min(glm::ivec3(start / c), cells - 1);
+    const glm::ivec3 cell = grid.cellOf(start);
     const std::ptrdiff_t axisStride[3] = {1, cells.x, std::ptrdiff_t(cells.x) * cells.y};
     index = grid.index(cell.x, cell.y, cell.z);
     for (int a = 0; a < 3; ++a) {
@@ -77,7 +77,10 @@ template <class Worth>
 int firstSampleWorthVisiting(const PreparedFrame& f, const RayWalk& w, int k, int last, Worth worth,
                              RenderStats& stats) {
   const glm::vec3 maxPos = glm::vec3(f.field.layout().dims - 1);
-  CellWalk cw(w, glm::clamp(w.at(k), glm::vec3(0), maxPos), f.field.cells());
+  const glm::vec3 start = glm::clamp(w.at(k), glm::vec3(0), maxPos);
+  const Macrocells& grid = f.field.cells();
+  if (worth(grid.indexOf(start))) return k;  // as on most dense rays: no walk to set up
+  CellWalk cw(w, start, grid);
   const float invStep = 1.0f / w.step;
   while (!worth(cw.index)) {
     const int end = std::clamp(int(std::ceil(cw.exitT() * invStep)), k, last + 1);

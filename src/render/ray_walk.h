@@ -11,9 +11,10 @@ namespace vol2 {
 struct RayHits;  // frame_geometry.h
 
 // The first sample index k with k*step >= t (the same float expression in
-// every slab, so that neighbouring slabs agree on who owns a sample).
-inline int firstSampleAtOrAfter(double t, float step) {
-  int k = int(std::ceil(t / step));
+// every slab, so that neighbouring slabs agree on who owns a sample); the
+// loops make it exact whatever the rounding of t * invStep (1 / step).
+inline int firstSampleAtOrAfter(double t, float step, double invStep) {
+  int k = int(std::ceil(t * invStep));
   while (double(float(k) * step) < t) ++k;
   while (double(float(k - 1) * step) >= t) --k;
   return k;
@@ -29,6 +30,7 @@ struct RayWalk {
   glm::vec3 origin;     // the eye, index space
   glm::vec3 direction;  // index-space change per unit world distance
   float step;           // world distance between samples
+  double invStep;       // 1 / step
   float t0;             // world distance of sample 0
   int first, last;      // sample indices inside the slab (first > last: misses)
   bool previousInside;  // the sample before `first` lies in the volume (another slab's)
@@ -36,7 +38,7 @@ struct RayWalk {
   float distance(int k) const { return t0 + float(k) * step; }
   glm::vec3 at(int k) const { return origin + distance(k) * direction; }
   // the first sample at world distance t or beyond
-  int sampleAtOrAfter(double t) const { return firstSampleAtOrAfter(t - double(t0), step); }
+  int sampleAtOrAfter(double t) const { return firstSampleAtOrAfter(t - double(t0), step, invStep); }
 };
 
 }  // namespace vol2

@@ -53,6 +53,12 @@ struct Macrocells {
   std::size_t index(int cx, int cy, int cz) const {
     return (std::size_t(cz) * cells.y + cy) * cells.x + cx;
   }
+  // the cell holding voxel-space point p (inside [0, dims-1])
+  glm::ivec3 cellOf(glm::vec3 p) const { return glm::min(glm::ivec3(p / float(kCell)), cells - 1); }
+  std::size_t indexOf(glm::vec3 p) const {
+    const glm::ivec3 c = cellOf(p);
+    return index(c.x, c.y, c.z);
+  }
 };
 
 class RenderField {
