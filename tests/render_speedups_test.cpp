@@ -223,7 +223,8 @@ TEST(EarlyTermination, SameImageFewerSamples) {
 // (the samples taken and passed over may split otherwise, see below),
 // for 8- and 16-bit codes, a dense and a sparse volume, each mode that has one,
 // the whole volume and a slab across x (whose stored box begins and ends
-// inside the rows: the kernels read each x pair at once, through the aprons).
+// inside the rows: the kernels read each x pair at once, through the aprons),
+// and a ray that stops before it is half opaque (the depth stays unset).
 TEST(Simd, SameImageBitForBit) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
   for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
@@ -234,25 +235,27 @@ TEST(Simd, SameImageBitForBit) {
       Renderer r(v, slab);
       Camera cam = Camera::fit(v, 25, 15);
       auto [lo, hi] = v.storedRange();
-      for (const char* mode : {"dvr", "dvr-shaded", "mip"}) {
-        RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
-        o.stepVoxels = 0.7;
-        o.simd = false;
-        Rendered off = render(r, cam, o);
-        o.simd = true;
-        Rendered on = render(r, cam, o);
-        std::size_t differing = 0;
-        for (std::size_t i = 0; i < on.img.rgba.size(); ++i)
-          differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
-                                                               (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
-        EXPECT_EQ(differing, 0u) << mode << " volume " << which;
-        // the kernels judge cells eight samples at a time (mip by the maximum
-        // as it grows, the walk by the maximum where a run began): which
-        // positions are sampled and which passed over may differ, not how many
-        EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
-        EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
-        EXPECT_GT(on.stats.samples, 0u);
-      }
+      for (const char* mode : {"dvr", "dvr-shaded", "mip"})
+        for (float termination : {RenderOptions{}.terminationOpacity, 0.3f}) {
+          RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
+          o.stepVoxels = 0.7;
+          o.terminationOpacity = termination;
+          o.simd = false;
+          Rendered off = render(r, cam, o);
+          o.simd = true;
+          Rendered on = render(r, cam, o);
+          std::size_t differing = 0;
+          for (std::size_t i = 0; i < on.img.rgba.size(); ++i)
+            differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
+                                                                 (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
+          EXPECT_EQ(differing, 0u) << mode << " volume " << which << " termination " << termination;
+          // the kernels judge cells eight samples at a time (mip by the maximum
+          // as it grows, the walk by the maximum where a run began): which
+          // positions are sampled and which passed over may differ, not how many
+          EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
+          EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
+          EXPECT_GT(on.stats.samples, 0u);
+        }
     }
 }
 

@@ -117,13 +117,6 @@ inline void blend(__m128& acc, __m128& transmittance, __m128 sample) {
   transmittance = _mm_mul_ps(transmittance, _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(sample, sample, 0xFF)));
 }
 
-// FrontToBack::add: false once opaque enough to stop.
-inline bool over(const FrameData& F, Accum& a, __m128& acc, __m128& transmittance, __m128 sample, float t) {
-  blend(acc, transmittance, sample);
-  const float left = _mm_cvtss_f32(transmittance);
-  if (left <= 0.5f && a.depth == kInf) a.depth = t;
-  return left > F.transmittanceFloor;
-}
 
 // dvr, and with Shaded dvr-shaded: the rgb lit by the shading table's
 // diffuse and specular interpolated at the sample.
@@ -181,19 +174,37 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
     for (int j = 0; j < n; ++j) blend(groupAcc, groupTransmittance, sampleOf(j));
     // The transmittance only falls: if the ray neither became half opaque
     // (its depth) nor stopped by the group's end, no lane did. Otherwise the
-    // group is taken again lane by lane to find which (once or twice a ray).
+    // group is blended again keeping each lane's result, and compares find
+    // the lanes (once or twice a ray; a branch per lane would be mispredicted
+    // at the one that matters).
     const float left = _mm_cvtss_f32(groupTransmittance);
     if (left > F.transmittanceFloor && (left > 0.5f || a.depth != kInf)) {
       acc = groupAcc, transmittance = groupTransmittance;
       continue;
     }
-    for (int j = 0; j < n; ++j)
-      if (!over(F, a, acc, transmittance, sampleOf(j), r.t0 + float(k + j) * r.step)) {
-        _mm_storeu_ps(a.rgba, acc);
-        a.transmittance = _mm_cvtss_f32(transmittance);
-        done = true;
-        return k + j + 1 - first;
-      }
+    alignas(32) float after[8];  // the transmittance after each lane
+    __m128 accAfter[8];
+    for (int j = 0; j < n; ++j) {
+      blend(acc, transmittance, sampleOf(j));
+      accAfter[j] = acc, after[j] = _mm_cvtss_f32(transmittance);
+    }
+    const __m256 lanes = _mm256_load_ps(after);
+    const unsigned taken = (1u << n) - 1;
+    // FrontToBack::add stops at the first lane not above the floor ...
+    const unsigned stops = unsigned(_mm256_movemask_ps(
+                               _mm256_cmp_ps(lanes, _mm256_set1_ps(F.transmittanceFloor), _CMP_NGT_UQ))) & taken;
+    const unsigned upToStop = stops ? (2u << __builtin_ctz(stops)) - 1 : taken;
+    // ... and puts the depth at the first lane at or below one half, if before
+    const unsigned halves =
+        unsigned(_mm256_movemask_ps(_mm256_cmp_ps(lanes, _mm256_set1_ps(0.5f), _CMP_LE_OQ))) & upToStop;
+    if (halves && a.depth == kInf) a.depth = r.t0 + float(k + __builtin_ctz(halves)) * r.step;
+    if (stops) {
+      const int j = __builtin_ctz(stops);
+      _mm_storeu_ps(a.rgba, accAfter[j]);
+      a.transmittance = after[j];
+      done = true;
+      return k + j + 1 - first;
+    }
   }
   _mm_storeu_ps(a.rgba, acc);
   a.transmittance = _mm_cvtss_f32(transmittance);
