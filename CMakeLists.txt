@@ -49,8 +49,9 @@ target_link_libraries(vol2 PUBLIC glm::glm Threads::Threads
 # ITK's include directories only where ITK is used, to keep other files quick to compile.
 target_include_directories(vol2 SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_options(vol2 PRIVATE -Wall -Wextra -O3 -march=x86-64-v2)
-# the AVX2 kernels, called only where the CPU has AVX2; rounded like the scalar code
+# the vector kernels, each called only where the CPU has its instructions; rounded like the scalar code
 set_source_files_properties(src/render/simd_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+set_source_files_properties(src/render/simd_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-ffp-contract=off")
 set_target_properties(vol2 PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 file(GLOB VOL2_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)

@@ -227,6 +227,8 @@ TEST(EarlyTermination, SameImageFewerSamples) {
 // and a ray that stops before it is half opaque (the depth stays unset).
 TEST(Simd, SameImageBitForBit) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  for (int lanes : {8, 16}) {
+    if (!simd::kernels(lanes)) continue;  // AVX-512 where the CPU has it
   for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
     for (int which = 0; which < 3; ++which) {
       Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
@@ -243,12 +245,14 @@ TEST(Simd, SameImageBitForBit) {
           o.simd = false;
           Rendered off = render(r, cam, o);
           o.simd = true;
+          o.simdLanes = lanes;
           Rendered on = render(r, cam, o);
           std::size_t differing = 0;
           for (std::size_t i = 0; i < on.img.rgba.size(); ++i)
             differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
                                                                  (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
-          EXPECT_EQ(differing, 0u) << mode << " volume " << which << " termination " << termination;
+          EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " termination "
+                                   << termination;
           // the kernels judge cells eight samples at a time (mip by the maximum
           // as it grows, the walk by the maximum where a run began): which
           // positions are sampled and which passed over may differ, not how many
@@ -257,6 +261,7 @@ TEST(Simd, SameImageBitForBit) {
           EXPECT_GT(on.stats.samples, 0u);
         }
     }
+  }
 }
 
 }  // namespace

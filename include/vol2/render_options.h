@@ -46,9 +46,11 @@ struct RenderOptions {
   bool precomputedNormals = true;   // quantized per-voxel normals + shading table
   bool emptySpaceSkipping = true;   // macrocell min/max grid
   bool earlyTermination = true;
-  // Runs of samples eight at a time with AVX2 where the CPU has it (the
-  // same image bit for bit; off: the scalar loop).
+  // Runs of samples in vector lanes where the CPU has them (the same image
+  // bit for bit; off: the scalar loop): simdLanes 16 (AVX-512), 8 (AVX2),
+  // or 0, the widest the CPU has.
   bool simd = true;
+  int simdLanes = 0;
   // High enough that slabs, each stopping on its own opacity, agree with the
   // whole ray to within 1/255 (each drops at most 1 - terminationOpacity).
   float terminationOpacity = 0.998f;

@@ -142,6 +142,7 @@ options:
     cap clips and draws the cut face)  --cut-tf PRESET|FILE   --contours FILE:V1,V2,... (on the plane)
   --light x,y,z[:intensity] (camera space, repeatable)   --step VOXELS   --threads N
   --no-precomputed-normals --no-empty-skip --no-early-termination --no-simd   --stats STATS.json
+  --simd-lanes 8|16 (AVX2 or AVX-512 kernels; default: the widest the CPU has)
   --raw-dims X,Y,Z --raw-type uint8|int16|uint16|float32 --raw-spacing X,Y,Z [--raw-big-endian]
 interaction:
   --refine FROM:TO (e.g. 16:1) --partial 25|50|100 --rock N [--rock-amplitude D] --frames-out DIR
@@ -206,6 +207,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
     else if (o == "--no-empty-skip") cl.render.emptySpaceSkipping = false;
     else if (o == "--no-early-termination") cl.render.earlyTermination = false;
     else if (o == "--no-simd") cl.render.simd = false;
+    else if (o == "--simd-lanes") {
+      cl.render.simdLanes = a.integer(o, 8, 16);
+      if (cl.render.simdLanes != 8 && cl.render.simdLanes != 16) throw InputError(o, "must be 8 (AVX2) or 16 (AVX-512)");
+    }
     else if (o == "--frames") cl.frames = a.integer(o, 1, 100000);
     else if (o == "--orbit-step") cl.orbitStep = a.number(o);
     else if (o == "--modes") cl.benchModes = split(a.value(o), ',');

@@ -47,7 +47,7 @@ struct FrameSpec {
     RenderOptions& o = options;
     a(o.mode, o.width, o.height, o.tf.colors, o.tf.opacity, o.isos, o.lights, o.material, o.background,
       o.stepVoxels, o.opacityUnitDistance, o.precomputedNormals, o.emptySpaceSkipping,
-      o.earlyTermination, o.terminationOpacity, o.simd, o.threads, o.geometry);
+      o.earlyTermination, o.terminationOpacity, o.simd, o.simdLanes, o.threads, o.geometry);
     a(spacing, reuseSpacing, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, surfaceCodes,
       balance, bypass);
   }

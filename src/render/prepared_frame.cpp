@@ -21,6 +21,8 @@ void validate(const RenderOptions& opt) {
   if (!CoreRegistry::instance().find(opt.mode))
     throw InputError("--mode " + opt.mode,
                      "unknown mode (known: " + joined(CoreRegistry::instance().names()) + ")");
+  if (opt.simdLanes != 0 && opt.simdLanes != 8 && opt.simdLanes != 16)
+    throw InputError("simd lanes", "must be 0 (the widest the CPU has), 8 or 16");
   if (!(opt.stepVoxels > 0) || !std::isfinite(opt.stepVoxels))
     throw InputError("step", "must be a positive number of voxels");
   if (opt.width < 1 || opt.height < 1 || opt.width > 16384 || opt.height > 16384)
@@ -50,7 +52,7 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
 }
 
 void PreparedFrame::chooseSimd(const CoreEntry& core) {
-  const simd::Kernels* k = simd::kernels();
+  const simd::Kernels* k = simd::kernels(options.simdLanes);
   // gather indices are signed 32-bit
   const bool addressable = field.layout().size + simd::kGatherPad < (std::size_t(1) << 30);
   if (!options.simd || !k || !core.simdRun || !addressable) return;

@@ -1,10 +1,10 @@
 #pragma once
-// Runs of samples along one ray taken eight at a time with AVX2 (four
-// gathers of two-voxel pairs for the eight corner reads, the trilinear blend
-// in eight lanes), with the same
-// float operations in the same order as the scalar code, so the image is the
-// same bit for bit. Plain data only: the AVX2 code lives in its own file,
-// compiled for AVX2, and is called only where the CPU has it.
+// Runs of samples along one ray taken eight (AVX2) or sixteen (AVX-512) at a
+// time (four gathers of two-voxel pairs for the eight corner reads, the
+// trilinear blend in lanes), with the same float operations in the same
+// order as the scalar code, so the image is the same bit for bit. Plain data
+// only: the vector code lives in files of its own, each compiled for its
+// instruction set, and is called only where the CPU has it.
 #include <cstdint>
 
 namespace vol2::simd {
@@ -50,7 +50,7 @@ struct Accum {
 // Takes samples k in [k, end) (all inside the volume); returns how many were
 // taken, and sets `done` when the ray needs no more (opaque, or the maximum
 // reached the top of the range). With FrameData::cellActive, they may also
-// stop (done unset) before a group of eight samples that begins and ends in
+// stop (done unset) before a group of samples (one per lane) that begins and ends in
 // cells that cannot contribute (inactive; mip: none above the maximum), never
 // before the first group: the caller passes over the cells that follow and
 // calls again.
@@ -60,9 +60,12 @@ struct Kernels {
   RunFn dvr8, dvr16, shaded8, shaded16, mip8, mip16;
 };
 
-// The AVX2 kernels, or null where the CPU has no AVX2.
-const Kernels* kernels();
-const Kernels* avx2Kernels();  // defined in simd_avx2.cpp; call only through kernels()
+// The kernels of `lanes` lanes (8: AVX2, 16: AVX-512; 0: the widest this
+// CPU has), or null where the CPU lacks them.
+const Kernels* kernels(int lanes = 0);
+// defined in simd_avx2.cpp and simd_avx512.cpp; call only through kernels()
+const Kernels* avx2Kernels();
+const Kernels* avx512Kernels();
 
 // Elements of padding after codes and normals for the 4-byte gathers.
 constexpr int kGatherPad = 4;

@@ -1,0 +1,47 @@
+// The kernels of simd.h in sixteen lanes (AVX-512). This file alone is
+// compiled with -mavx512f and no floating-point contraction (see
+// simd_kernels.h).
+#include <immintrin.h>
+
+#include "render/simd_kernels.h"
+
+namespace vol2::simd {
+namespace {
+
+struct Avx512 {
+  static constexpr int kLanes = 16;
+  using F = __m512;
+  using I = __m512i;
+  static F set(float x) { return _mm512_set1_ps(x); }
+  static I seti(int x) { return _mm512_set1_epi32(x); }
+  static I iota() { return _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
+  static F add(F a, F b) { return _mm512_add_ps(a, b); }
+  static F sub(F a, F b) { return _mm512_sub_ps(a, b); }
+  static F mul(F a, F b) { return _mm512_mul_ps(a, b); }
+  static I addi(I a, I b) { return _mm512_add_epi32(a, b); }
+  static I subi(I a, I b) { return _mm512_sub_epi32(a, b); }
+  static I mini(I a, I b) { return _mm512_min_epi32(a, b); }
+  static I maxi(I a, I b) { return _mm512_max_epi32(a, b); }
+  static I mullo(I a, I b) { return _mm512_mullo_epi32(a, b); }
+  static I andi(I a, I b) { return _mm512_and_si512(a, b); }
+  template <int N> static I srli(I a) { return _mm512_srli_epi32(a, N); }
+  static F toFloat(I a) { return _mm512_cvtepi32_ps(a); }
+  static I truncate(F a) { return _mm512_cvttps_epi32(a); }
+  template <int Scale> static I gather(const void* base, I at) { return _mm512_i32gather_epi32(at, base, Scale); }
+  static F load(const float* p) { return _mm512_load_ps(p); }
+  static void store(float* p, F a) { _mm512_store_ps(p, a); }
+  static void storei(int* p, I a) { _mm512_store_si512(p, a); }
+  static unsigned greateri(I a, I b) { return _mm512_cmpgt_epi32_mask(a, b); }
+  static unsigned notGreater(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_NGT_UQ); }
+  static unsigned lessOrEqual(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
+  static unsigned equal(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
+  static float largest(F v) { return _mm512_reduce_max_ps(v); }
+};
+
+constexpr Kernels kAvx512 = kernelsOf<Avx512>();
+
+}  // namespace
+
+const Kernels* avx512Kernels() { return &kAvx512; }
+
+}  // namespace vol2::simd
