@@ -114,6 +114,7 @@ TEST(Cli, BadInputGetsOneLineAndStatusTwo) {
   expectOneLineError(runCli("render shepp-logan:32 -o " + dir + "/x.png --tf " + dir + "/bad.json"), "bad.json");
   expectOneLineError(runCli("render shepp-logan:32 -o " + dir + "/x.png --view " + dir + "/cam.json"), "cam.json");
   expectOneLineError(runCli("render shepp-logan:32 -o " + dir + "/x.png --iso abc"), "--iso");
+  expectOneLineError(runCli("render shepp-logan:32 -o " + dir + "/x.png --simd-lanes 12"), "--simd-lanes");
   expectOneLineError(runCli("render shepp-logan:32 -o " + dir + "/x.png --azimuth nan"), "--azimuth");
   expectOneLineError(runCli("render shepp-logan:32 -o /no/such/dir/x.png"), "/no/such/dir/x.png");
   expectOneLineError(runCli("info shepp-logan:5"), "shepp-logan:5");

@@ -216,10 +216,11 @@ TEST(EarlyTermination, SameImageFewerSamples) {
 }
 
 
-// --- AVX2 runs of samples -------------------------------------------------
+// --- Runs of samples in vector lanes ---------------------------------------
 
-// The eight-at-a-time kernels do the scalar code's float operations in the
-// same order: the image, the depths and the work must be the same exactly
+// The kernels (eight lanes, and sixteen where the CPU has AVX-512) do the
+// scalar code's float operations in the same order: the image, the depths
+// and the work must be the same exactly
 // (the samples taken and passed over may split otherwise, see below),
 // for 8- and 16-bit codes, a dense and a sparse volume, each mode that has one,
 // the whole volume and a slab across x (whose stored box begins and ends
@@ -229,38 +230,39 @@ TEST(Simd, SameImageBitForBit) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
   for (int lanes : {8, 16}) {
     if (!simd::kernels(lanes)) continue;  // AVX-512 where the CPU has it
-  for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
-    for (int which = 0; which < 3; ++which) {
-      Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
-      Slab slab;
-      if (which == 2) slab.axis = 0, slab.begin = 13, slab.end = 27;
-      Renderer r(v, slab);
-      Camera cam = Camera::fit(v, 25, 15);
-      auto [lo, hi] = v.storedRange();
-      for (const char* mode : {"dvr", "dvr-shaded", "mip"})
-        for (float termination : {RenderOptions{}.terminationOpacity, 0.3f}) {
-          RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
-          o.stepVoxels = 0.7;
-          o.terminationOpacity = termination;
-          o.simd = false;
-          Rendered off = render(r, cam, o);
-          o.simd = true;
-          o.simdLanes = lanes;
-          Rendered on = render(r, cam, o);
-          std::size_t differing = 0;
-          for (std::size_t i = 0; i < on.img.rgba.size(); ++i)
-            differing += on.img.rgba[i] != off.img.rgba[i] || !(on.img.depth[i] == off.img.depth[i] ||
-                                                                 (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
-          EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " termination "
-                                   << termination;
-          // the kernels judge cells eight samples at a time (mip by the maximum
-          // as it grows, the walk by the maximum where a run began): which
-          // positions are sampled and which passed over may differ, not how many
-          EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
-          EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
-          EXPECT_GT(on.stats.samples, 0u);
-        }
-    }
+    for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
+      for (int which = 0; which < 3; ++which) {
+        Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
+        Slab slab;
+        if (which == 2) slab.axis = 0, slab.begin = 13, slab.end = 27;
+        Renderer r(v, slab);
+        Camera cam = Camera::fit(v, 25, 15);
+        auto [lo, hi] = v.storedRange();
+        for (const char* mode : {"dvr", "dvr-shaded", "mip"})
+          for (float termination : {RenderOptions{}.terminationOpacity, 0.3f}) {
+            RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
+            o.stepVoxels = 0.7;
+            o.terminationOpacity = termination;
+            o.simd = false;
+            Rendered off = render(r, cam, o);
+            o.simd = true;
+            o.simdLanes = lanes;
+            Rendered on = render(r, cam, o);
+            std::size_t differing = 0;
+            for (std::size_t i = 0; i < on.img.rgba.size(); ++i)
+              differing += on.img.rgba[i] != off.img.rgba[i] ||
+                           !(on.img.depth[i] == off.img.depth[i] ||
+                             (std::isinf(on.img.depth[i]) && std::isinf(off.img.depth[i])));
+            EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " termination "
+                                     << termination;
+            // the kernels judge cells a group of samples at a time (mip by the
+            // maximum as it grows, the walk by the maximum where a run began):
+            // which positions are sampled and which passed over may differ, not how many
+            EXPECT_EQ(on.stats.samples + on.stats.samplesSkipped, off.stats.samples + off.stats.samplesSkipped) << mode;
+            EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
+            EXPECT_GT(on.stats.samples, 0u);
+          }
+      }
   }
 }
 

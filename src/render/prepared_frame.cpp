@@ -22,7 +22,10 @@ void validate(const RenderOptions& opt) {
     throw InputError("--mode " + opt.mode,
                      "unknown mode (known: " + joined(CoreRegistry::instance().names()) + ")");
   if (opt.simdLanes != 0 && opt.simdLanes != 8 && opt.simdLanes != 16)
-    throw InputError("simd lanes", "must be 0 (the widest the CPU has), 8 or 16");
+    throw InputError("--simd-lanes", "must be 8 or 16 (0: the widest the CPU has)");
+  if (opt.simd && opt.simdLanes != 0 && !simd::kernels(opt.simdLanes))
+    throw InputError("--simd-lanes " + std::to_string(opt.simdLanes),
+                     opt.simdLanes == 16 ? "this CPU has no AVX-512" : "this CPU has no AVX2");
   if (!(opt.stepVoxels > 0) || !std::isfinite(opt.stepVoxels))
     throw InputError("step", "must be a positive number of voxels");
   if (opt.width < 1 || opt.height < 1 || opt.width > 16384 || opt.height > 16384)

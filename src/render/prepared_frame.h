@@ -95,7 +95,7 @@ class PreparedFrame {
   CastFunction castFn;
   Compositing compositing;
   std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none
-  simd::RunFn simdRun = nullptr;  // the mode's AVX2 kernel for runs of samples, if any and enabled
+  simd::RunFn simdRun = nullptr;  // the mode's vector kernel for runs of samples, if any and enabled
   simd::FrameData simdFrame{};
 
  private:

@@ -3,7 +3,7 @@
 // through the macrocell grid cell by cell (3-D DDA): a cell that cannot
 // contribute is passed over in one jump (its sample positions are counted as
 // skipped), the samples of a useful cell are taken back to back with no
-// further checks. Where an AVX2 kernel runs the mode and the ray hits no
+// further checks. Where a vector kernel runs the mode and the ray hits no
 // geometry, the kernel judges the cells as it goes and the walk only passes
 // over the cells between its calls (marchInKernel). Sample positions do not
 // depend on skipping.
@@ -91,8 +91,8 @@ int firstSampleWorthVisiting(const PreparedFrame& f, const RayWalk& w, int k, in
   return k;
 }
 
-// A ray without geometry where the AVX2 kernel judges the cells itself,
-// eight samples at a time: a dense ray is one call, with no walk ahead of
+// A ray without geometry where the vector kernel judges the cells itself, a
+// group of samples (one per lane) at a time: a dense ray is one call, with no walk ahead of
 // its samples; the walk passes over the cells between calls.
 template <class Core>
 RaySegment marchInKernel(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
@@ -216,7 +216,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
         joinedRun = std::min(2 * joinedRun, kLongestJoinedRun);
         bool ran = false;
         if constexpr (requires { Core::toAccum(s); }) {
-          if (f.simdRun) {  // the same samples, eight at a time
+          if (f.simdRun) {  // the same samples, a group at a time
             simd::Accum acc = Core::toAccum(s);
             bool finished = false;
             stats.samples += std::uint64_t(f.simdRun(f.simdFrame, ray, k, end, acc, finished));

@@ -13,8 +13,8 @@ namespace vol2 {
 struct FrontToBack {
   glm::vec4 acc{0};
   // 1 - acc.a, kept as a product of its own: it only falls, so the SIMD
-  // kernel composites eight samples without a test between them and checks
-  // the depth and the termination once, at the end of the eight
+  // kernel composites a group of samples without a test between them and
+  // checks the depth and the termination once, at the end of the group
   float transmittance = 1;
   float depth = std::numeric_limits<float>::infinity();
   std::uint32_t surfaces = 0;  // the surfaces crossed, 4 bits each, oldest lowest
