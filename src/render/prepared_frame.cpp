@@ -41,7 +41,7 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   worldToIndex = f.worldToIndex();
   step = float(opt.stepVoxels * f.minSpacing());
   invStep_ = 1.0 / double(step);
-  prepareIndexRays();
+  prepareWalks();
   lutScale = float((kLutSize - 1) / f.maxCode());
   transmittanceFloor = opt.earlyTermination ? 1.0f - opt.terminationOpacity : -1.0f;
   for (const auto& iso : opt.isos)
@@ -92,7 +92,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
 
 PreparedFrame::~PreparedFrame() = default;
 
-void PreparedFrame::prepareIndexRays() {
+void PreparedFrame::prepareWalks() {
   const PixelRays& p = pixelRays;
   const glm::dmat3 toIndex(worldToIndex);
   // PixelRays::ray's u = cx + (2x/width - 1) halfW, v = cy + (1 - 2y/height) halfH

@@ -99,7 +99,7 @@ class PreparedFrame {
   simd::FrameData simdFrame{};
 
  private:
-  void prepareIndexRays();
+  void prepareWalks();
   void bakeLut();
   void bakeShadingTable(bool needed);
   void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));

@@ -92,8 +92,8 @@ int firstSampleWorthVisiting(const PreparedFrame& f, const RayWalk& w, int k, in
 }
 
 // A ray without geometry where the vector kernel judges the cells itself, a
-// group of samples (one per lane) at a time: a dense ray is one call, with no walk ahead of
-// its samples; the walk passes over the cells between calls.
+// group of samples (one per lane) at a time: a dense ray is one call, with no
+// walk ahead of its samples; the walk passes over the cells between calls.
 template <class Core>
 RaySegment marchInKernel(const PreparedFrame& f, const RayWalk& w, int k, int last, RenderStats& stats) {
   typename Core::State s{};
