@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "render/core_function.h"
-#include "render/normal_code.h"
 #include "render/trilinear.h"
 #include "vol2/error.h"
 
@@ -74,8 +73,8 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.opaqueFirst = int(std::upper_bound(count, opaqueBins_.end(), 0) - count) - 1;
   simdFrame.opaqueLast = int(std::lower_bound(count, opaqueBins_.end(), opaqueBins_.back()) - count) - 1;
   simdFrame.normals = field.normals();
-  simdFrame.shading = shadingTable.empty() ? nullptr : shadingTable.data();
-  simdFrame.shadingScale = shadingScale;
+  simdFrame.shading = shading ? shading->packed.data() : nullptr;
+  simdFrame.shadingScale = shading ? shading->scale : 0;
   simdFrame.ambient = options.material.ambient;
   simdFrame.diffuse = options.material.diffuse;
   simdFrame.specular = options.material.specular;
@@ -123,48 +122,24 @@ void PreparedFrame::bakeLut() {
 
 void PreparedFrame::bakeShadingTable(bool needed) {
   glm::dvec3 f = camera.forward(), r = camera.right(), u = camera.up();
-  viewDir = glm::vec3(-f);
+  lighting.viewDir = glm::vec3(-f);
+  lighting.shininess = options.material.shininess;
   for (const auto& l : options.lights) {
     glm::dvec3 d = l.direction.x * r + l.direction.y * u - l.direction.z * f;
     if (glm::length(d) == 0 || !std::isfinite(glm::length(d))) continue;
-    lightDirs.push_back(glm::vec3(glm::normalize(d)));
-    lightIntensity.push_back(l.intensity);
+    lighting.add(glm::vec3(glm::normalize(d)), l.intensity);
   }
-  if (!needed || !options.precomputedNormals) return;
-  // A voxel without gradient (homogeneous material) has no surface to light:
-  // it shows its colour as if facing the light, so that the inside of a
-  // uniform region does not speckle dark next to lit boundary voxels.
-  std::vector<glm::vec2> light(0x10000, kNoGradientLight);
-  float top = 0;
-  for (int code = 0; code < normal_code::kCount; ++code) light[code] = lightAt(normal_code::decode(std::uint16_t(code)));
-  for (glm::vec2 l : light) top = std::max({top, l.x, l.y});
-  shadingScale = top / 65535.0f;
-  auto fraction = [&](float v) { return top > 0 ? std::uint32_t(std::lround(v / top * 65535.0f)) : 0u; };
-  shadingTable.resize(light.size());
-  for (std::size_t i = 0; i < light.size(); ++i) shadingTable[i] = fraction(light[i].x) | fraction(light[i].y) << 16;
-}
-
-glm::vec2 PreparedFrame::lightAt(glm::vec3 n) const {
-  if (glm::dot(n, viewDir) < 0) n = -n;  // two-sided: light the face we see
-  glm::vec2 out(0);
-  const float shininess = options.material.shininess;
-  for (std::size_t i = 0; i < lightDirs.size(); ++i) {
-    glm::vec3 l = lightDirs[i];
-    glm::vec3 h = glm::normalize(l + viewDir);
-    out.x += lightIntensity[i] * std::max(0.0f, glm::dot(n, l));
-    out.y += lightIntensity[i] * std::pow(std::max(0.0f, glm::dot(n, h)), shininess);
-  }
-  return out;
+  if (needed && options.precomputedNormals) shading = field.shadingTables().get(lighting);
 }
 
 glm::vec2 PreparedFrame::shadeFromTable(const std::uint32_t (&at)[8], glm::vec3 frac) const {
   const std::uint16_t* normals = field.normals();
   glm::vec2 v[8];
   for (int i = 0; i < 8; ++i) {
-    const std::uint32_t packed = shadingTable[normals[at[i]]];
+    const std::uint32_t packed = shading->packed[normals[at[i]]];
     v[i] = glm::vec2(float(packed & 0xFFFF), float(packed >> 16));
   }
-  return trilerp(v, frac) * shadingScale;
+  return trilerp(v, frac) * shading->scale;
 }
 
 glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) const {
@@ -182,7 +157,7 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
     hi[a] = std::min(p[a] + 1.0f, maxPos[a]);
     g[a] = hi[a] > lo[a] ? (value(hi) - value(lo)) / (hi[a] - lo[a]) : 0.0f;
   }
-  if (g == glm::vec3(0)) return kNoGradientLight;
+  if (g == glm::vec3(0)) return ShadingTable::kNoGradientLight;
   return lightAt(glm::normalize(-(glm::mat3(field.gradientToWorld()) * g)));
 }
 

@@ -12,6 +12,7 @@
 #include "render/frame_geometry.h"
 #include "render/ray_walk.h"
 #include "render/render_field.h"
+#include "render/shading_table.h"
 #include "render/simd.h"
 #include "render/trilinear.h"
 #include "vol2/camera.h"
@@ -34,7 +35,6 @@ struct IsoLevel {
 class PreparedFrame {
  public:
   static constexpr int kLutSize = 4096;
-  static constexpr glm::vec2 kNoGradientLight{1.0f, 0.0f};  // full diffuse, no highlight
 
   PreparedFrame(const RenderField& field, const Camera& camera, const RenderOptions& options);
 
@@ -71,7 +71,7 @@ class PreparedFrame {
   }
   // (speed-up off) the six extra samples of the gradient are counted in stats
   glm::vec2 shadeFromGradient(glm::vec3 p, RenderStats& stats) const;
-  glm::vec2 lightAt(glm::vec3 normal) const;  // world-space unit normal
+  glm::vec2 lightAt(glm::vec3 normal) const { return lighting.at(normal); }  // world-space unit normal
 
   const RenderField& field;
   Camera camera;
@@ -82,15 +82,9 @@ class PreparedFrame {
   float lutScale;       // code -> LUT bin
   std::vector<glm::vec4> lut;       // premultiplied colour, opacity per step
   std::vector<glm::vec3> colorLut;  // colour alone (MIP)
-  // Per normal code: diffuse and specular as two 16-bit fractions of
-  // shadingScale (low half diffuse), so that one 4-byte read fetches both and
-  // the table takes half the cache of two floats.
-  std::vector<std::uint32_t> shadingTable;
-  float shadingScale = 0;
+  Lighting lighting;
+  std::shared_ptr<const ShadingTable> shading;  // shaded modes with precomputed normals; else null
   std::vector<IsoLevel> isos;
-  std::vector<glm::vec3> lightDirs;  // world space, unit
-  std::vector<float> lightIntensity;
-  glm::vec3 viewDir;                 // towards the eye
   float transmittanceFloor;  // early termination once a ray lets this little through (below 0: never)
   CastFunction castFn;
   Compositing compositing;

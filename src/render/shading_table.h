@@ -1,0 +1,49 @@
+#pragma once
+// Light per normal direction, and the table of it that shaded modes read:
+// diffuse and specular for every normal code as two 16-bit fractions of the
+// brightest (low half diffuse), so that one 4-byte read fetches both and the
+// table takes half the cache of two floats. Building it lights all 65k
+// directions; ShadingTables builds it once for every caster of a renderer
+// that renders the same view, and keeps it while view and lights stay (the
+// refinement levels of a view that does not move).
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace vol2 {
+
+// The lights of a frame in world space, for Blinn-Phong on a unit normal.
+struct Lighting {
+  std::vector<glm::vec3> dirs;       // towards each light, unit
+  std::vector<glm::vec3> halfway;    // normalize(dir + viewDir), per light
+  std::vector<float> intensity;
+  glm::vec3 viewDir{0};              // towards the eye
+  float shininess = 0;
+  bool operator==(const Lighting&) const = default;
+
+  void add(glm::vec3 dir, float intensity);  // dir: unit
+  // diffuse and specular light of a world-space unit normal, two-sided
+  glm::vec2 at(glm::vec3 normal) const;
+};
+
+struct ShadingTable {
+  static constexpr glm::vec2 kNoGradientLight{1.0f, 0.0f};  // full diffuse, no highlight
+  std::vector<std::uint32_t> packed;  // per normal code (0x10000)
+  float scale = 0;                    // a fraction's unit: the brightest light / 65535
+  static ShadingTable build(const Lighting& lighting);
+};
+
+class ShadingTables {
+ public:
+  std::shared_ptr<const ShadingTable> get(const Lighting& lighting);
+
+ private:
+  std::mutex mutex_;
+  Lighting lighting_;
+  std::shared_ptr<const ShadingTable> table_;
+};
+
+}  // namespace vol2
