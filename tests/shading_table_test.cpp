@@ -1,0 +1,75 @@
+// The light per normal direction and the shading table built from it: Blinn-
+// Phong against its formula, the table against the light it packs, and the
+// cache shared by a renderer's casters against a change of view.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "render/normal_code.h"
+#include "render/shading_table.h"
+
+namespace vol2 {
+namespace {
+
+Lighting headlight(glm::vec3 towardsEye, float shininess = 20) {
+  Lighting l;
+  l.viewDir = glm::normalize(towardsEye);
+  l.shininess = shininess;
+  l.add(l.viewDir, 1.0f);
+  return l;
+}
+
+TEST(Lighting, BlinnPhongOfAUnitNormalTwoSided) {
+  const Lighting l = headlight({0, 0, 1});
+  // facing the light and the eye: full diffuse, full highlight
+  EXPECT_FLOAT_EQ(l.at({0, 0, 1}).x, 1.0f);
+  EXPECT_FLOAT_EQ(l.at({0, 0, 1}).y, 1.0f);
+  // 60 degrees off: cos for diffuse, cos^shininess for the highlight (the
+  // halfway vector of a headlight is the light itself)
+  const glm::vec3 tilted(std::sin(1.0471976f), 0, std::cos(1.0471976f));
+  EXPECT_NEAR(l.at(tilted).x, 0.5f, 1e-6);
+  EXPECT_NEAR(l.at(tilted).y, std::pow(0.5f, 20.0f), 1e-9);
+  // the back of a surface is lit as its front
+  EXPECT_FLOAT_EQ(l.at(-tilted).x, l.at(tilted).x);
+  // edge on: no light
+  EXPECT_NEAR(l.at({1, 0, 0}).x, 0.0f, 1e-7);
+  EXPECT_NEAR(l.at({1, 0, 0}).y, 0.0f, 1e-7);
+  // shininess 0: the highlight is 1 wherever the normal does not face away
+  EXPECT_FLOAT_EQ(headlight({0, 0, 1}, 0).at(tilted).y, 1.0f);
+}
+
+TEST(ShadingTable, PacksTheLightOfEveryCodeWithinHalfAUnit) {
+  const Lighting l = headlight({0.3f, -0.5f, 0.8f});
+  const ShadingTable t = ShadingTable::build(l);
+  ASSERT_EQ(t.packed.size(), 0x10000u);
+  float top = ShadingTable::kNoGradientLight.x;  // (codes without a direction)
+  for (int code = 0; code < normal_code::kCount; ++code) {
+    glm::vec2 light = l.at(normal_code::decode(std::uint16_t(code)));
+    top = std::max({top, light.x, light.y});
+  }
+  EXPECT_FLOAT_EQ(t.scale * 65535.0f, top);
+  for (int code = 0; code < 0x10000; ++code) {
+    const glm::vec2 light = code < normal_code::kCount ? l.at(normal_code::decode(std::uint16_t(code)))
+                                                       : ShadingTable::kNoGradientLight;
+    const float diffuse = float(t.packed[std::size_t(code)] & 0xFFFF) * t.scale;
+    const float specular = float(t.packed[std::size_t(code)] >> 16) * t.scale;
+    ASSERT_NEAR(diffuse, light.x, 0.5f * t.scale * 1.0001f) << code;
+    ASSERT_NEAR(specular, light.y, 0.5f * t.scale * 1.0001f) << code;
+  }
+}
+
+TEST(ShadingTables, OneTableWhileTheLightsStayANewOneWhenTheyMove) {
+  ShadingTables cache;
+  const Lighting a = headlight({0, 0, 1}), b = headlight({0, 1, 1});
+  auto first = cache.get(a);
+  EXPECT_EQ(cache.get(a), first);  // the same view: the same table, not built again
+  auto moved = cache.get(b);
+  EXPECT_NE(moved, first);
+  // the moved light shows in the table: the code facing the new light is brightest
+  const std::uint16_t facingB = normal_code::encode(b.viewDir);
+  EXPECT_GT(moved->packed[facingB] & 0xFFFF, first->packed[facingB] & 0xFFFF);
+  EXPECT_EQ(cache.get(a)->packed, first->packed);  // and back
+}
+
+}  // namespace
+}  // namespace vol2
