@@ -68,12 +68,14 @@ class Resampler {
     if (!spec_.bypassed(Stage::Resampler)) {
       const int cols = grid_.columns(), rows = grid_.rows();
       reconstruct(rgba_, cols, rows, sp, parseFilter(spec_.filter), out.rgba, w, h);
+      // the nearest sample's column of each pixel column, worked out once (a
+      // division per pixel cost more than the copy)
+      std::vector<int> nearestColumn(std::size_t(w), 0);
+      for (int x = 0; x < w; ++x) nearestColumn[std::size_t(x)] = std::min((x + sp / 2) / sp, cols - 1);
       for (int y = 0; y < h; ++y) {
-        int sy = std::min((y + sp / 2) / sp, rows - 1);
-        for (int x = 0; x < w; ++x) {
-          int sx = std::min((x + sp / 2) / sp, cols - 1);
-          out.depth[std::size_t(y) * w + x] = depth_[std::size_t(sy) * cols + sx];
-        }
+        const float* samples = &depth_[std::size_t(std::min((y + sp / 2) / sp, rows - 1)) * cols];
+        float* pixels = &out.depth[std::size_t(y) * w];
+        for (int x = 0; x < w; ++x) pixels[x] = samples[nearestColumn[std::size_t(x)]];
       }
       drawLines(out.rgba, out.depth, w, h, spec_.camera, spec_.options.geometry.lines);
     }
