@@ -266,5 +266,30 @@ TEST(Simd, SameImageBitForBit) {
   }
 }
 
+// The kernels hand a ray back to the cell walk where its cells cannot
+// contribute, so that the empty space between two objects is passed over, not
+// sampled group by group (the image alone would not show the difference).
+TEST(Simd, KernelsHandRaysBackToTheWalkAcrossEmptySpace) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  // two plates across the view, 136 empty voxels apart along it
+  Volume v = test::sampleFunction({32, 160, 32}, VoxelType::UInt8,
+                                  [](glm::dvec3 p) { return std::fabs(p.y) > 68 ? 255.0 : 0.0; });
+  Renderer r(v);
+  const Camera cam = Camera::fit(v);
+  RenderOptions o = optionsFor("dvr", 0, 255);
+  o.simd = false;
+  const Rendered walked = render(r, cam, o);
+  // the gap is most of each ray that crosses it: the scalar walk passes over it
+  ASSERT_GT(walked.stats.samplesSkipped, 2 * walked.stats.samples);
+  for (int lanes : {8, 16}) {
+    if (!simd::kernels(lanes)) continue;
+    o.simd = true, o.simdLanes = lanes;
+    const Rendered run = render(r, cam, o);
+    // a kernel that kept the ray would sample the whole gap (nothing passed
+    // over); handing it back costs at most a group or two at each end of the gap
+    EXPECT_GT(double(run.stats.samplesSkipped), 0.85 * double(walked.stats.samplesSkipped)) << lanes << " lanes";
+  }
+}
+
 }  // namespace
 }  // namespace vol2
