@@ -164,13 +164,15 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
 void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, float)) {
   const Macrocells& c = field.cells();
   cellActive_.resize(c.lo.size());
-  for (std::size_t i = 0; i < c.lo.size(); ++i)
-    cellActive_[i] = active(*this, float(c.lo[i]), float(c.hi[i])) ? 1 : 0;
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
+  std::size_t i = 0;  // cells in index order: x fastest
   for (int z = 0; z < c.cells.z; ++z)
     for (int y = 0; y < c.cells.y; ++y)
-      for (int x = 0; x < c.cells.x; ++x)
-        if (cellActive_[c.index(x, y, z)]) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
+      for (int x = 0; x < c.cells.x; ++x, ++i) {
+        const bool on = active(*this, float(c.lo[i]), float(c.hi[i]));
+        cellActive_[i] = on ? 1 : 0;
+        if (on) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
+      }
   activeBoxClips_ = lo != glm::ivec3(0) || hi != c.cells - 1;
   // a cell's samples lie in [8c, 8c+8) along each axis
   activeLo_ = glm::vec3(lo * Macrocells::kCell) - 1.0f;
