@@ -32,16 +32,6 @@ std::vector<SampleRect> workUnits(const FrameSpec& spec) {
   return units;
 }
 
-bool castsSample(const FrameSpec& spec, int i, int j) {
-  const int s = std::max(1, spec.spacing), r = spec.reuseSpacing;
-  if (r > s && (i * s) % r == 0 && (j * s) % r == 0) return false;
-  switch (spec.partialPhases) {
-    case 2: return (i + j) % 2 == spec.partialPhase;
-    case 4: return (i % 2) + 2 * (j % 2) == spec.partialPhase;
-    default: return true;
-  }
-}
-
 SampleRect bandRect(const SampleGrid& g, int band, int bands) {
   int top = int(long(g.height) * band / bands), bottom = int(long(g.height) * (band + 1) / bands);
   return {0, firstSampleAt(top, g.spacing), g.columns(),

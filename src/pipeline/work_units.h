@@ -2,6 +2,7 @@
 // Image-space partitioning (paper §6.2): the sample grid of a frame, the work
 // units the master hands out (sample rows, or sample squares), and the bands
 // of rows the compositors own.
+#include <algorithm>
 #include <vector>
 
 #include "pipeline/frame_spec.h"
@@ -41,7 +42,16 @@ std::vector<SampleRect> workUnits(const FrameSpec& spec);
 // if it belongs to this frame's phase of a regular grid — sample coordinates
 // mod 2 against the frame's phase, so every sample is renewed once in 2 or 4
 // frames with no bookkeeping (paper §6.3).
-bool castsSample(const FrameSpec& spec, int i, int j);
+// (Inline: it is asked for every sample of a frame, by casters and compositors.)
+inline bool castsSample(const FrameSpec& spec, int i, int j) {
+  const int s = std::max(1, spec.spacing), r = spec.reuseSpacing;
+  if (r > s && (i * s) % r == 0 && (j * s) % r == 0) return false;
+  switch (spec.partialPhases) {
+    case 2: return (i + j) % 2 == spec.partialPhase;
+    case 4: return (i % 2) + 2 * (j % 2) == spec.partialPhase;
+    default: return true;
+  }
+}
 // The sample rows of compositor `band` of `bands`: the samples whose pixel
 // row lies in the band's horizontal strip of the image (fixed in pixels, so
 // that a compositor keeps its part of the image from one level to the next).

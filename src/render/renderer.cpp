@@ -51,30 +51,6 @@ const RenderOptions& Frame::options() const { return p_->options; }
 const Camera& Frame::camera() const { return p_->camera; }
 Compositing Frame::compositing() const { return p_->compositing; }
 
-RaySegment compositeSegments(std::span<RaySegment> segments, Compositing rule) {
-  // a handful of slabs, mostly in order already: insertion sort
-  for (std::size_t i = 1; i < segments.size(); ++i)
-    for (std::size_t j = i; j > 0 && segments[j].start < segments[j - 1].start; --j)
-      std::swap(segments[j], segments[j - 1]);
-  RaySegment out;
-  int crossings = 0;
-  for (const RaySegment& s : segments) {
-    // a segment that starts nowhere is empty (an interpolated one may not be)
-    if (s.start == std::numeric_limits<float>::infinity() && s.rgba.a == 0 && s.value < 0) continue;
-    out.start = std::min(out.start, s.start);
-    if (rule == Compositing::Maximum) {
-      if (s.value > out.value) out.rgba = s.rgba, out.depth = s.depth, out.value = s.value;
-      continue;
-    }
-    out.rgba += (1.0f - out.rgba.a) * s.rgba;
-    out.depth = std::min(out.depth, s.depth);
-    // append this segment's surface sequence after the ones in front
-    for (std::uint32_t code = s.surfaces; code != 0 && crossings < 8; code >>= 4, ++crossings)
-      out.surfaces |= (code & 0xF) << (4 * crossings);
-  }
-  return out;
-}
-
 Renderer::Renderer(const Volume& volume, const Slab& slab)
     : field_(std::make_unique<RenderField>(volume, slab)) {}
 
