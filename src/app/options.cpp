@@ -207,10 +207,7 @@ CommandLine parseCommandLine(int argc, char** argv) {
     else if (o == "--no-empty-skip") cl.render.emptySpaceSkipping = false;
     else if (o == "--no-early-termination") cl.render.earlyTermination = false;
     else if (o == "--no-simd") cl.render.simd = false;
-    else if (o == "--simd-lanes") {
-      cl.render.simdLanes = a.integer(o, 8, 16);
-      if (cl.render.simdLanes != 8 && cl.render.simdLanes != 16) throw InputError(o, "must be 8 (AVX2) or 16 (AVX-512)");
-    }
+    else if (o == "--simd-lanes") cl.render.simdLanes = a.integer(o, 8, 16);  // 8 or 16: validate()
     else if (o == "--frames") cl.frames = a.integer(o, 1, 100000);
     else if (o == "--orbit-step") cl.orbitStep = a.number(o);
     else if (o == "--modes") cl.benchModes = split(a.value(o), ',');

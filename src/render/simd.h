@@ -50,10 +50,10 @@ struct Accum {
 // Takes samples k in [k, end) (all inside the volume); returns how many were
 // taken, and sets `done` when the ray needs no more (opaque, or the maximum
 // reached the top of the range). With FrameData::cellActive, they may also
-// stop (done unset) before a group of samples (one per lane) that begins and ends in
-// cells that cannot contribute (inactive; mip: none above the maximum), never
-// before the first group: the caller passes over the cells that follow and
-// calls again.
+// stop (done unset) before a group of samples (one per lane) that begins and
+// ends in cells that cannot contribute (inactive; mip: none above the
+// maximum), never before the first group: the caller passes over the cells
+// that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
 struct Kernels {
