@@ -12,9 +12,7 @@ namespace vol2 {
 namespace {
 
 Lighting headlight(glm::vec3 towardsEye, float shininess = 20) {
-  Lighting l;
-  l.viewDir = glm::normalize(towardsEye);
-  l.shininess = shininess;
+  Lighting l(glm::normalize(towardsEye), shininess);
   l.add(l.viewDir, 1.0f);
   return l;
 }

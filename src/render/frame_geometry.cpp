@@ -75,7 +75,7 @@ void FrameGeometry::addMesh(const TriangleMesh& mesh) {
     float area = glm::length(normal);
     if (!(area > 0) || !std::isfinite(area)) continue;  // degenerate or not finite: draws nothing
     // flat shading: one normal, hence (directional lights) one colour per face
-    glm::vec2 light = f_.lightAt(normal / area);
+    glm::vec2 light = f_.lighting.at(normal / area);
     glm::vec3 rgb = mesh.color * (m.ambient + m.diffuse * light.x) + m.specular * light.y;
     triangles_.push_back({v[0], v[1] - v[0], v[2] - v[0], glm::vec4(rgb * opacity, opacity),
                           screenBox(f_.camera, f_.options.width, f_.options.height, v)});

@@ -39,14 +39,13 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   compositing = core->compositing;
   worldToIndex = f.worldToIndex();
   step = float(opt.stepVoxels * f.minSpacing());
-  invStep_ = 1.0 / double(step);
   prepareWalks();
   lutScale = float((kLutSize - 1) / f.maxCode());
   transmittanceFloor = opt.earlyTermination ? 1.0f - opt.terminationOpacity : -1.0f;
   for (const auto& iso : opt.isos)
     isos.push_back({float(f.code(iso.value)), iso.color, std::clamp(iso.opacity, 0.0f, 1.0f)});
   bakeLut();
-  bakeShadingTable(core->shaded);
+  prepareLighting(core->shaded);
   markActiveCells(core->cellActive);
   const Geometry& g = opt.geometry;
   if (!g.meshes.empty() || g.cut.enabled) geometry = std::make_unique<const FrameGeometry>(*this);
@@ -92,6 +91,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
 PreparedFrame::~PreparedFrame() = default;
 
 void PreparedFrame::prepareWalks() {
+  invStep_ = 1.0 / double(step);
   const PixelRays& p = pixelRays;
   const glm::dmat3 toIndex(worldToIndex);
   // PixelRays::ray's u = cx + (2x/width - 1) halfW, v = cy + (1 - 2y/height) halfH
@@ -120,16 +120,15 @@ void PreparedFrame::bakeLut() {
   }
 }
 
-void PreparedFrame::bakeShadingTable(bool needed) {
+void PreparedFrame::prepareLighting(bool shaded) {
   glm::dvec3 f = camera.forward(), r = camera.right(), u = camera.up();
-  lighting.viewDir = glm::vec3(-f);
-  lighting.shininess = options.material.shininess;
+  lighting = Lighting(glm::vec3(-f), options.material.shininess);
   for (const auto& l : options.lights) {
     glm::dvec3 d = l.direction.x * r + l.direction.y * u - l.direction.z * f;
     if (glm::length(d) == 0 || !std::isfinite(glm::length(d))) continue;
     lighting.add(glm::vec3(glm::normalize(d)), l.intensity);
   }
-  if (needed && options.precomputedNormals) shading = field.shadingTables().get(lighting);
+  if (shaded && options.precomputedNormals) shading = field.shadingTables().get(lighting);
 }
 
 glm::vec2 PreparedFrame::shadeFromTable(const std::uint32_t (&at)[8], glm::vec3 frac) const {
@@ -158,7 +157,7 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
     g[a] = hi[a] > lo[a] ? (value(hi) - value(lo)) / (hi[a] - lo[a]) : 0.0f;
   }
   if (g == glm::vec3(0)) return ShadingTable::kNoGradientLight;
-  return lightAt(glm::normalize(-(glm::mat3(field.gradientToWorld()) * g)));
+  return lighting.at(glm::normalize(-(glm::mat3(field.gradientToWorld()) * g)));
 }
 
 void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, float)) {

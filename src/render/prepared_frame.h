@@ -71,7 +71,6 @@ class PreparedFrame {
   }
   // (speed-up off) the six extra samples of the gradient are counted in stats
   glm::vec2 shadeFromGradient(glm::vec3 p, RenderStats& stats) const;
-  glm::vec2 lightAt(glm::vec3 normal) const { return lighting.at(normal); }  // world-space unit normal
 
   const RenderField& field;
   Camera camera;
@@ -95,7 +94,7 @@ class PreparedFrame {
  private:
   void prepareWalks();
   void bakeLut();
-  void bakeShadingTable(bool needed);
+  void prepareLighting(bool shaded);  // the lights, and for shaded modes the shading table
   void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));
   void chooseSimd(const CoreEntry& core);
   RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction) const;  // index space

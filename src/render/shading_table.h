@@ -17,11 +17,14 @@ namespace vol2 {
 
 // The lights of a frame in world space, for Blinn-Phong on a unit normal.
 struct Lighting {
-  std::vector<glm::vec3> dirs;       // towards each light, unit
-  std::vector<glm::vec3> halfway;    // normalize(dir + viewDir), per light
-  std::vector<float> intensity;
-  glm::vec3 viewDir{0};              // towards the eye
+  Lighting() = default;
+  Lighting(glm::vec3 viewDir, float shininess) : viewDir(viewDir), shininess(shininess) {}
+
+  glm::vec3 viewDir{0};  // towards the eye, unit
   float shininess = 0;
+  std::vector<glm::vec3> dirs;     // towards each light, unit
+  std::vector<glm::vec3> halfway;  // normalize(dir + viewDir), per light
+  std::vector<float> intensity;
   bool operator==(const Lighting&) const = default;
 
   void add(glm::vec3 dir, float intensity);  // dir: unit
