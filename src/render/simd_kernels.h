@@ -193,7 +193,7 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
       acc = groupAcc, transmittance = groupTransmittance;
       continue;
     }
-    alignas(64) float after[kLanes];  // the transmittance after each lane
+    alignas(64) float after[kLanes] = {};  // the transmittance after each lane (past n: unread by the masks)
     __m128 accAfter[kLanes];
     for (int j = 0; j < n; ++j) {
       blend(acc, transmittance, sampleOf(j));
