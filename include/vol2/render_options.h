@@ -14,6 +14,7 @@ struct IsoSurface {
   double value = 0;  // physical value
   glm::vec3 color{1, 1, 1};
   float opacity = 1;
+  bool operator==(const IsoSurface&) const = default;
 };
 
 // A directional light, given in camera coordinates (x right, y up, z towards

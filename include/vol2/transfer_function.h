@@ -9,8 +9,16 @@ namespace vol2 {
 
 class TransferFunction {
  public:
-  struct ColorPoint { double value; glm::vec3 rgb; };
-  struct OpacityPoint { double value; float alpha; };
+  struct ColorPoint {
+    double value;
+    glm::vec3 rgb;
+    bool operator==(const ColorPoint&) const = default;
+  };
+  struct OpacityPoint {
+    double value;
+    float alpha;
+    bool operator==(const OpacityPoint&) const = default;
+  };
 
   std::vector<ColorPoint> colors;     // sorted by value
   std::vector<OpacityPoint> opacity;  // sorted by value; alpha per unit distance
@@ -32,6 +40,7 @@ class TransferFunction {
   // A preset name or a file name.
   static TransferFunction load(const std::string& presetOrFile, double lo, double hi);
   std::string toJson() const;  // ParaView colour-map JSON
+  bool operator==(const TransferFunction&) const = default;
 };
 
 }  // namespace vol2

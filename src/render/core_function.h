@@ -6,8 +6,9 @@
 //   static constexpr bool kNeedsPrevious;          sample before a skipped run?
 //   static constexpr bool kShaded;                 needs the shading table?
 //   static constexpr Compositing kCompositing;     how slabs' segments combine
-//   static bool cellActive(frame, lo, hi);         may a macrocell with these
-//                                                  codes contribute this frame?
+//   static bool cellActive(frame, tables, lo, hi); may a macrocell with these
+//                                                  codes contribute under the
+//                                                  transfer tables being made?
 //   static bool worthVisiting(state, hi);          ... and to this ray so far?
 //   static void previous(frame, state, value);     the sample before a run
 //   static bool sample(frame, state, walk, k, value, corners, p, stats);
@@ -36,7 +37,7 @@ struct CoreEntry {
   std::string name;
   CastFunction cast8, cast16;
   simd::RunFn (*simdRun)(const simd::Kernels&, bool wide);  // null: scalar only
-  bool (*cellActive)(const PreparedFrame&, float lo, float hi);
+  bool (*cellActive)(const PreparedFrame&, const TransferTables&, float lo, float hi);
   bool shaded;
   Compositing compositing;
 };

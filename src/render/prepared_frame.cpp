@@ -44,9 +44,8 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   transmittanceFloor = opt.earlyTermination ? 1.0f - opt.terminationOpacity : -1.0f;
   for (const auto& iso : opt.isos)
     isos.push_back({float(f.code(iso.value)), iso.color, std::clamp(iso.opacity, 0.0f, 1.0f)});
-  bakeLut();
+  prepareTransferTables(*core);
   prepareLighting(core->shaded);
-  markActiveCells(core->cellActive);
   const Geometry& g = opt.geometry;
   if (!g.meshes.empty() || g.cut.enabled) geometry = std::make_unique<const FrameGeometry>(*this);
   chooseSimd(*core);
@@ -68,9 +67,9 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
   // from the prefix count of opaque bins: where it first rises, and where it reaches its total
-  const auto count = opaqueBins_.begin();
-  simdFrame.opaqueFirst = int(std::upper_bound(count, opaqueBins_.end(), 0) - count) - 1;
-  simdFrame.opaqueLast = int(std::lower_bound(count, opaqueBins_.end(), opaqueBins_.back()) - count) - 1;
+  const std::vector<int>& opaque = tables_->opaqueBins;
+  simdFrame.opaqueFirst = int(std::upper_bound(opaque.begin(), opaque.end(), 0) - opaque.begin()) - 1;
+  simdFrame.opaqueLast = int(std::lower_bound(opaque.begin(), opaque.end(), opaque.back()) - opaque.begin()) - 1;
   simdFrame.normals = field.normals();
   simdFrame.shading = shading ? shading->packed.data() : nullptr;
   simdFrame.shadingScale = shading ? shading->scale : 0;
@@ -81,7 +80,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.maxCode = float(field.maxCode());
   if (options.emptySpaceSkipping) {
     const Macrocells& c = field.cells();
-    simdFrame.cellActive = cellActive_.data();
+    simdFrame.cellActive = tables_->cellActive.data();
     simdFrame.cellHi = c.hi.data();
     for (int a = 0; a < 3; ++a) simdFrame.cellLast[a] = c.cells[a] - 1;
     simdFrame.cellStride[0] = 1, simdFrame.cellStride[1] = c.cells.x, simdFrame.cellStride[2] = c.cells.x * c.cells.y;
@@ -102,21 +101,32 @@ void PreparedFrame::prepareWalks() {
   slabClips_ = !field.slab().isLast(dims) || field.slab().begin > 0;
 }
 
-void PreparedFrame::bakeLut() {
-  double unit = options.opacityUnitDistance > 0 ? options.opacityUnitDistance : field.minSpacing();
-  double exponent = step / unit;
-  lut.resize(kLutSize);
-  colorLut.resize(kLutSize);
-  opaqueBins_.assign(kLutSize + 1, 0);
+void PreparedFrame::prepareTransferTables(const CoreEntry& core) {
+  const double unit = options.opacityUnitDistance > 0 ? options.opacityUnitDistance : field.minSpacing();
+  const TransferKey key{options.tf, step / unit, core.name, options.isos};
+  tables_ = field.transferTables().get(key, [&] {
+    TransferTables t;
+    bakeLut(t, key.exponent);
+    markActiveCells(t, core);
+    return t;
+  });
+  lut = tables_->lut.data();
+  colorLut = tables_->colorLut.data();
+}
+
+void PreparedFrame::bakeLut(TransferTables& t, double exponent) const {
+  t.lut.resize(kLutSize);
+  t.colorLut.resize(kLutSize);
+  t.opaqueBins.assign(kLutSize + 1, 0);
   for (int b = 0; b < kLutSize; ++b) {
     double v = field.physical(b / double(lutScale));
     glm::vec3 c = options.tf.color(v);
     float a = std::clamp(options.tf.alpha(v), 0.0f, 1.0f);
     // opacity per unit distance -> opacity over one step
     float alpha = a >= 1 ? 1.0f : float(1.0 - std::pow(1.0 - a, exponent));
-    lut[b] = glm::vec4(c * alpha, alpha);
-    colorLut[b] = c;
-    opaqueBins_[b + 1] = opaqueBins_[b] + (alpha > 0 ? 1 : 0);
+    t.lut[b] = glm::vec4(c * alpha, alpha);
+    t.colorLut[b] = c;
+    t.opaqueBins[b + 1] = t.opaqueBins[b] + (alpha > 0 ? 1 : 0);
   }
 }
 
@@ -160,34 +170,35 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
   return lighting.at(glm::normalize(-(glm::mat3(field.gradientToWorld()) * g)));
 }
 
-void PreparedFrame::markActiveCells(bool (*active)(const PreparedFrame&, float, float)) {
+void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) const {
   const Macrocells& c = field.cells();
-  cellActive_.resize(c.lo.size());
+  t.cellActive.resize(c.lo.size());
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
   std::size_t i = 0;  // cells in index order: x fastest
   for (int z = 0; z < c.cells.z; ++z)
     for (int y = 0; y < c.cells.y; ++y)
       for (int x = 0; x < c.cells.x; ++x, ++i) {
-        const bool on = active(*this, float(c.lo[i]), float(c.hi[i]));
-        cellActive_[i] = on ? 1 : 0;
+        const bool on = core.cellActive(*this, t, float(c.lo[i]), float(c.hi[i]));
+        t.cellActive[i] = on ? 1 : 0;
         if (on) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
       }
-  activeBoxClips_ = lo != glm::ivec3(0) || hi != c.cells - 1;
+  t.activeBoxClips = lo != glm::ivec3(0) || hi != c.cells - 1;
   // a cell's samples lie in [8c, 8c+8) along each axis
-  activeLo_ = glm::vec3(lo * Macrocells::kCell) - 1.0f;
-  activeHi_ = glm::vec3((hi + 1) * Macrocells::kCell) + 1.0f;
+  t.activeLo = glm::vec3(lo * Macrocells::kCell) - 1.0f;
+  t.activeHi = glm::vec3((hi + 1) * Macrocells::kCell) + 1.0f;
 }
 
 void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const {
-  if (!activeBoxClips_) return;
+  const TransferTables& t = *tables_;
+  if (!t.activeBoxClips) return;
   float t0 = -std::numeric_limits<float>::infinity(), t1 = std::numeric_limits<float>::infinity();
   for (int a = 0; a < 3; ++a) {
     const float o = w.origin[a], d = w.direction[a];
     if (d == 0) {
-      if (o < activeLo_[a] || o > activeHi_[a]) t0 = 1, t1 = 0;
+      if (o < t.activeLo[a] || o > t.activeHi[a]) t0 = 1, t1 = 0;
       continue;
     }
-    float ta = (activeLo_[a] - o) / d, tb = (activeHi_[a] - o) / d;
+    float ta = (t.activeLo[a] - o) / d, tb = (t.activeHi[a] - o) / d;
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta), t1 = std::min(t1, tb);
   }

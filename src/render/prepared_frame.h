@@ -14,6 +14,7 @@
 #include "render/render_field.h"
 #include "render/shading_table.h"
 #include "render/simd.h"
+#include "render/transfer_tables.h"
 #include "render/trilinear.h"
 #include "vol2/camera.h"
 #include "vol2/render_options.h"
@@ -57,7 +58,7 @@ class PreparedFrame {
 
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
   // Can a sample inside macrocell `cell` contribute, for this frame's mode?
-  bool cellActive(std::size_t cell) const { return cellActive_[cell] != 0; }
+  bool cellActive(std::size_t cell) const { return tables_->cellActive[cell] != 0; }
   // The samples of w inside the box around this frame's active cells, one
   // voxel wider: those outside it lie in cells that are passed over, so the
   // ray need not walk there (first > last: none).
@@ -79,8 +80,8 @@ class PreparedFrame {
   glm::dmat4 worldToIndex;
   float step;           // world units
   float lutScale;       // code -> LUT bin
-  std::vector<glm::vec4> lut;       // premultiplied colour, opacity per step
-  std::vector<glm::vec3> colorLut;  // colour alone (MIP)
+  const glm::vec4* lut;       // premultiplied colour, opacity per step (TransferTables)
+  const glm::vec3* colorLut;  // colour alone (MIP)
   Lighting lighting;
   std::shared_ptr<const ShadingTable> shading;  // shaded modes with precomputed normals; else null
   std::vector<IsoLevel> isos;
@@ -93,9 +94,10 @@ class PreparedFrame {
 
  private:
   void prepareWalks();
-  void bakeLut();
+  void prepareTransferTables(const CoreEntry& core);  // made, or the renderer's last if for the same
+  void bakeLut(TransferTables& t, double exponent) const;
+  void markActiveCells(TransferTables& t, const CoreEntry& core) const;
   void prepareLighting(bool shaded);  // the lights, and for shaded modes the shading table
-  void markActiveCells(bool (*active)(const PreparedFrame&, float lo, float hi));
   void chooseSimd(const CoreEntry& core);
   RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction) const;  // index space
   // pixelRays in index space, so that a ray costs no matrix product: the
@@ -108,14 +110,7 @@ class PreparedFrame {
   bool partOfWhole_ = false;  // the field's box is a part of the whole volume's (MPI)
   bool slabClips_ = false;    // the slab leaves out some of the volume
   double invStep_;
-  std::vector<std::uint8_t> cellActive_;
-  bool activeBoxClips_ = false;  // the box leaves out some of the grid
-  glm::vec3 activeLo_{0}, activeHi_{0};
-  std::vector<int> opaqueBins_;  // prefix count of LUT bins with opacity > 0
- public:
-  bool anyOpaque(float lo, float hi) const {
-    return opaqueBins_[lutBin(hi) + 1] - opaqueBins_[lutBin(lo)] > 0;
-  }
+  std::shared_ptr<const TransferTables> tables_;
 };
 
 }  // namespace vol2

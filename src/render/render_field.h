@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "render/shading_table.h"
+#include "render/transfer_tables.h"
 #include "vol2/renderer.h"
 #include "vol2/volume.h"
 
@@ -73,8 +74,10 @@ class RenderField {
   const std::uint8_t* codes8() const { return codes8_.data(); }
   const std::uint16_t* codes16() const { return codes16_.data(); }
   const std::uint16_t* normals() const { return normals_.data(); }
-  // the shading table of the latest lights, shared by the frames that render with them
+  // the shading table of the latest lights and the tables of the latest
+  // transfer function, shared by the frames that render with them
   ShadingTables& shadingTables() const { return shadingTables_; }
+  TransferTablesCache& transferTables() const { return transferTables_; }
   const BrickLayout& layout() const { return layout_; }
   const Macrocells& cells() const { return cells_; }
   const Slab& slab() const { return slab_; }
@@ -119,7 +122,8 @@ class RenderField {
   Macrocells cells_;
   double codeOffset_ = 0, codeScale_ = 1, maxCode_ = 255;
   glm::dmat3 indexToWorld_{1.0}, gradientToWorld_{1.0};
-  mutable ShadingTables shadingTables_;  // a cache, safe across threads
+  mutable ShadingTables shadingTables_;  // caches, safe across threads
+  mutable TransferTablesCache transferTables_;
 };
 
 }  // namespace vol2

@@ -53,13 +53,4 @@ ShadingTable ShadingTable::build(const Lighting& lighting) {
   return t;
 }
 
-std::shared_ptr<const ShadingTable> ShadingTables::get(const Lighting& lighting) {
-  std::lock_guard<std::mutex> lock(mutex_);  // a second caster waits for the first's table
-  if (!table_ || !(lighting == lighting_)) {
-    table_ = std::make_shared<const ShadingTable>(ShadingTable::build(lighting));
-    lighting_ = lighting;
-  }
-  return table_;
-}
-
 }  // namespace vol2

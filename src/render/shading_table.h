@@ -8,10 +8,11 @@
 // refinement levels of a view that does not move).
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "render/keep_last.h"
 
 namespace vol2 {
 
@@ -41,12 +42,12 @@ struct ShadingTable {
 
 class ShadingTables {
  public:
-  std::shared_ptr<const ShadingTable> get(const Lighting& lighting);
+  std::shared_ptr<const ShadingTable> get(const Lighting& lighting) {
+    return last_.get(lighting, [&] { return ShadingTable::build(lighting); });
+  }
 
  private:
-  std::mutex mutex_;
-  Lighting lighting_;
-  std::shared_ptr<const ShadingTable> table_;
+  KeepLast<Lighting, ShadingTable> last_;
 };
 
 }  // namespace vol2

@@ -11,7 +11,9 @@ struct DvrShadedCore {
   static constexpr bool kShaded = true;
   static constexpr bool kNeedsPrevious = false;
 
-  static bool cellActive(const PreparedFrame& f, float lo, float hi) { return f.anyOpaque(lo, hi); }
+  static bool cellActive(const PreparedFrame& f, const TransferTables& t, float lo, float hi) {
+    return t.anyOpaque(f.lutBin(lo), f.lutBin(hi));
+  }
   static bool worthVisiting(const State&, float) { return true; }
   static void previous(const PreparedFrame&, State&, float) {}
 

@@ -21,7 +21,7 @@ struct IsoCore {
   static constexpr bool kNeedsPrevious = true;
   static constexpr int kMaxCrossingsBetweenSamples = 8;
 
-  static bool cellActive(const PreparedFrame& f, float lo, float hi) {
+  static bool cellActive(const PreparedFrame& f, const TransferTables&, float lo, float hi) {
     for (const auto& iso : f.isos)
       if (iso.code >= lo && iso.code <= hi) return true;
     return false;

@@ -16,7 +16,7 @@ struct MipCore {
   static constexpr bool kShaded = false;
   static constexpr bool kNeedsPrevious = false;
 
-  static bool cellActive(const PreparedFrame&, float, float) { return true; }
+  static bool cellActive(const PreparedFrame&, const TransferTables&, float, float) { return true; }
   // the paper's per-cell maximum: a cell below the ray's maximum cannot change it
   static bool worthVisiting(const State& s, float cellHi) { return cellHi > s.max; }
   static void previous(const PreparedFrame&, State&, float) {}
