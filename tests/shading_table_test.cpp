@@ -34,6 +34,11 @@ TEST(Lighting, BlinnPhongOfAUnitNormalTwoSided) {
   EXPECT_NEAR(l.at({1, 0, 0}).y, 0.0f, 1e-7);
   // shininess 0: the highlight is 1 wherever the normal does not face away
   EXPECT_FLOAT_EQ(headlight({0, 0, 1}, 0).at(tilted).y, 1.0f);
+  // whole and fractional shininess alike (whole numbers by squaring): cos^s
+  for (float s : {1.0f, 2.0f, 7.0f, 20.0f, 64.0f, 7.5f, 0.3f}) {
+    const float expected = std::pow(tilted.z, s);
+    EXPECT_NEAR(headlight({0, 0, 1}, s).at(tilted).y, expected, 1e-6f * expected) << s;
+  }
 }
 
 TEST(ShadingTable, PacksTheLightOfEveryCodeWithinHalfAUnit) {

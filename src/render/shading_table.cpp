@@ -13,14 +13,27 @@ void Lighting::add(glm::vec3 dir, float i) {
   intensity.push_back(i);
 }
 
+// c^s for c in [0, 1]: by squaring where s is a whole number (the usual
+// shininess, and a headlight's table is made again for every view of a drag:
+// 65k powers per frame), else std::pow.
+static float power(float c, float s) {
+  if (s >= 1 && s <= 1024 && s == std::floor(s)) {
+    float r = 1;
+    for (unsigned e = unsigned(s);; c *= c) {
+      if (e & 1) r *= c;
+      if (!(e >>= 1)) return r;
+    }
+  }
+  // pow(0, s) is 0 for s > 0: no call for the half of the sphere facing away
+  return c > 0 || !(s > 0) ? std::pow(c, s) : 0.0f;
+}
+
 glm::vec2 Lighting::at(glm::vec3 n) const {
   if (glm::dot(n, viewDir) < 0) n = -n;  // two-sided: light the face we see
   glm::vec2 out(0);
   for (std::size_t i = 0; i < dirs.size(); ++i) {
     out.x += intensity[i] * std::max(0.0f, glm::dot(n, dirs[i]));
-    const float c = std::max(0.0f, glm::dot(n, halfway[i]));
-    // pow(0, s) is 0 for s > 0: no call for the half of the sphere facing away
-    out.y += intensity[i] * (c > 0 || !(shininess > 0) ? std::pow(c, shininess) : 0.0f);
+    out.y += intensity[i] * power(std::max(0.0f, glm::dot(n, halfway[i])), shininess);
   }
   return out;
 }
