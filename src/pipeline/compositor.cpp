@@ -50,6 +50,9 @@ class Compositor {
       for (int x = rect_.x0; x < rect_.x1; ++x)
         if (castsSample(spec, x, y)) slot_[local(x, y)] = casts++;
     refining_.clear();
+    // one slab: each segment is its ray's sample, composited as it comes (no
+    // copy of them all to composite at the end)
+    direct_ = map_.slabs == 1 && !spec.bypassed(Stage::Compositors);
     if (spec.refinesOnCompositors(map_.slabs)) {
       // one finished part from the refiner of each square that covers the band
       parts_.clear();
@@ -59,8 +62,8 @@ class Compositor {
       refinementCost_ = msg::RefinementCost{spec.frame, std::vector<msg::CastCost>(std::size_t(map_.casters)),
                                             std::vector<double>(units_.size(), 0.0)};
     } else {
-      parts_.assign(std::size_t(casts) * map_.slabs, RaySegment{});
-      missing_ = parts_.size();
+      parts_.assign(direct_ ? 0 : std::size_t(casts) * map_.slabs, RaySegment{});
+      missing_ = std::size_t(casts) * map_.slabs;
     }
     if (missing_ == 0) finish();
   }
@@ -88,7 +91,14 @@ class Compositor {
     for (int y = m.rect.y0; y < m.rect.y1 && i < m.segments.size(); ++y)
       for (int x = m.rect.x0; x < m.rect.x1 && i < m.segments.size(); ++x) {
         int slot = slot_[local(x, y)];
-        if (slot >= 0) parts_[std::size_t(slot) * map_.slabs + m.slab] = m.segments[i++];
+        if (slot < 0) continue;
+        RaySegment segment = m.segments[i++];
+        if (!direct_) {
+          parts_[std::size_t(slot) * map_.slabs + m.slab] = segment;
+          continue;
+        }
+        const RaySegment r = compositeSegments({&segment, 1}, compositing_);
+        samples_[pixel(x, y)] = r.rgba, depth_[pixel(x, y)] = r.depth;
       }
     missing_ -= std::min(missing_, m.segments.size());
     if (missing_ == 0) finish();
@@ -163,7 +173,7 @@ class Compositor {
     auto t0 = Clock::now();
     const bool refined = spec_.refinesOnCompositors(map_.slabs);
     if (refined) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
-    const bool compute = !spec_.bypassed(Stage::Compositors) && !refined;
+    const bool compute = !spec_.bypassed(Stage::Compositors) && !refined && !direct_;
     std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
     msg::BandDone out{spec_.frame, band_, rect_, std::vector<glm::vec4>(n), std::vector<float>(n)};
     for (int y = rect_.y0; y < rect_.y1; ++y)
@@ -191,7 +201,8 @@ class Compositor {
   SampleRect rect_;
   Compositing compositing_ = Compositing::Over;
   std::vector<int> slot_;          // per band sample of this frame: its index among the cast ones, or -1
-  std::vector<RaySegment> parts_;  // per cast sample, one segment per slab
+  std::vector<RaySegment> parts_;  // per cast sample, one segment per slab (none if direct_)
+  bool direct_ = false;            // one slab: segments go straight to the sample array
   std::size_t missing_ = 0;
   // adaptive sampling with slabs: the squares this compositor refines
   struct Refining {
