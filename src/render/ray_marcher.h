@@ -50,13 +50,19 @@ struct CellWalk {
       }
     }
   }
-  float exitT() const { return std::min({tNext[0], tNext[1], tNext[2]}); }
-  // false once the ray has left the grid
+  float exitT() const { return std::min(tNext[0], std::min(tNext[1], tNext[2])); }
+  // false once the ray has left the grid. The axis is chosen by selects, not
+  // a branch (which a ray's mix of axes mispredicts) nor an index (which
+  // keeps the walk in memory): the walk stays in registers.
   bool advance() {
-    int a = tNext[0] < tNext[1] ? (tNext[0] < tNext[2] ? 0 : 2) : (tNext[1] < tNext[2] ? 1 : 2);
-    if (left[a]-- == 0) return false;
-    index = std::size_t(std::ptrdiff_t(index) + stride[a]);
-    tNext[a] += tDelta[a];
+    const bool x = tNext[0] < tNext[1] && tNext[0] < tNext[2];  // else y or z, z on a tie
+    const bool y = !x && tNext[1] < tNext[2], z = !x && !y;
+    if ((x ? left[0] : y ? left[1] : left[2]) == 0) return false;
+    left[0] -= x, left[1] -= y, left[2] -= z;
+    index = std::size_t(std::ptrdiff_t(index) + (x ? stride[0] : y ? stride[1] : stride[2]));
+    tNext[0] += x ? tDelta[0] : 0.0f;
+    tNext[1] += y ? tDelta[1] : 0.0f;
+    tNext[2] += z ? tDelta[2] : 0.0f;
     return true;
   }
 };
@@ -82,13 +88,15 @@ int firstSampleWorthVisiting(const PreparedFrame& f, const RayWalk& w, int k, in
   if (worth(grid.indexOf(start))) return k;  // as on most dense rays: no walk to set up
   CellWalk cw(w, start, grid);
   const float invStep = 1.0f / w.step;
-  while (!worth(cw.index)) {
-    const int end = std::clamp(int(std::ceil(cw.exitT() * invStep)), k, last + 1);
-    stats.samplesSkipped += std::uint64_t(end - k);
-    k = end;
-    if (k > last || !cw.advance()) break;
-  }
-  return k;
+  // cell after cell until one is worth it, the ray's samples end (the first
+  // sample past a cell's exit, ceil(exit / step), beyond last) or it leaves
+  // the grid; the sample index is worked out once, at the last exit
+  float exit;
+  do exit = cw.exitT();
+  while (!(exit * invStep > float(last)) && cw.advance() && !worth(cw.index));
+  const int end = std::clamp(int(std::ceil(exit * invStep)), k, last + 1);
+  stats.samplesSkipped += std::uint64_t(end - k);
+  return end;
 }
 
 // A ray without geometry where the vector kernel judges the cells itself, a
