@@ -5,7 +5,6 @@
 // not made again.
 #include <memory>
 #include <mutex>
-#include <utility>
 
 namespace vol2 {
 
