@@ -44,18 +44,21 @@ TEST(TransferTables, SharedWhileOnlyTheCameraMovesNewForANewTransferFunctionStep
   const PreparedFrame moved(field, Camera::fit(v, 40, 10), rampFrom(128));
   EXPECT_EQ(moved.lut, first.lut);  // the same tables, not made again
 
-  const PreparedFrame lower(field, cam, rampFrom(40));
-  EXPECT_NE(lower.lut, first.lut);
+  // each frame below follows one that differs from it in a single input
+  const PreparedFrame lower(field, cam, rampFrom(40));  // the transfer function
+  EXPECT_NE(lower.lut, moved.lut);
+  const PreparedFrame back(field, cam, rampFrom(128));
   RenderOptions finer = rampFrom(128);
   finer.stepVoxels = RenderOptions{}.stepVoxels / 2;
-  const PreparedFrame stepped(field, cam, finer);
-  EXPECT_NE(stepped.lut, first.lut);
-  EXPECT_LT(stepped.lut[4000].a, first.lut[4000].a);  // less opacity per shorter step
-  const PreparedFrame mip(field, cam, rampFrom(128, "mip"));
-  EXPECT_NE(mip.lut, stepped.lut);
+  const PreparedFrame stepped(field, cam, finer);  // the step
+  EXPECT_NE(stepped.lut, back.lut);
+  EXPECT_LT(stepped.lut[4000].a, back.lut[4000].a);  // less opacity per shorter step
+  const PreparedFrame again(field, cam, rampFrom(128));
+  const PreparedFrame mip(field, cam, rampFrom(128, "mip"));  // the mode
+  EXPECT_NE(mip.lut, again.lut);
 
   // each frame's cells follow its own transfer function, made or reused
-  for (const PreparedFrame* f : {&first, &moved, &lower, &stepped}) EXPECT_EQ(cellsJudgedWrong(*f), 0u);
+  for (const PreparedFrame* f : {&first, &moved, &lower, &back, &stepped, &again}) EXPECT_EQ(cellsJudgedWrong(*f), 0u);
   std::size_t activeFirst = 0, activeLower = 0;
   for (std::size_t i = 0; i < field.cells().lo.size(); ++i)
     activeFirst += first.cellActive(i), activeLower += lower.cellActive(i);

@@ -66,10 +66,8 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   }
   simdFrame.lut = &lut[0].x;
   simdFrame.lutScale = lutScale;
-  // from the prefix count of opaque bins: where it first rises, and where it reaches its total
-  const std::vector<int>& opaque = tables_->opaqueBins;
-  simdFrame.opaqueFirst = int(std::upper_bound(opaque.begin(), opaque.end(), 0) - opaque.begin()) - 1;
-  simdFrame.opaqueLast = int(std::lower_bound(opaque.begin(), opaque.end(), opaque.back()) - opaque.begin()) - 1;
+  simdFrame.opaqueFirst = tables_->opaqueFirst;
+  simdFrame.opaqueLast = tables_->opaqueLast;
   simdFrame.normals = field.normals();
   simdFrame.shading = shading ? shading->packed.data() : nullptr;
   simdFrame.shadingScale = shading ? shading->scale : 0;
@@ -118,6 +116,7 @@ void PreparedFrame::bakeLut(TransferTables& t, double exponent) const {
   t.lut.resize(kLutSize);
   t.colorLut.resize(kLutSize);
   t.opaqueBins.assign(kLutSize + 1, 0);
+  t.opaqueFirst = kLutSize, t.opaqueLast = -1;
   for (int b = 0; b < kLutSize; ++b) {
     double v = field.physical(b / double(lutScale));
     glm::vec3 c = options.tf.color(v);
@@ -127,6 +126,7 @@ void PreparedFrame::bakeLut(TransferTables& t, double exponent) const {
     t.lut[b] = glm::vec4(c * alpha, alpha);
     t.colorLut[b] = c;
     t.opaqueBins[b + 1] = t.opaqueBins[b] + (alpha > 0 ? 1 : 0);
+    if (alpha > 0) t.opaqueFirst = std::min(t.opaqueFirst, b), t.opaqueLast = b;
   }
 }
 

@@ -94,7 +94,7 @@ class PreparedFrame {
 
  private:
   void prepareWalks();
-  void prepareTransferTables(const CoreEntry& core);  // made, or the renderer's last if for the same
+  void prepareTransferTables(const CoreEntry& core);  // the renderer's last, if made from the same inputs
   void bakeLut(TransferTables& t, double exponent) const;
   void markActiveCells(TransferTables& t, const CoreEntry& core) const;
   void prepareLighting(bool shaded);  // the lights, and for shaded modes the shading table

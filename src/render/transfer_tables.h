@@ -29,6 +29,7 @@ struct TransferTables {
   std::vector<glm::vec4> lut;       // premultiplied colour, opacity per step, per bin
   std::vector<glm::vec3> colorLut;  // colour alone (MIP)
   std::vector<int> opaqueBins;      // prefix count of bins with opacity > 0
+  int opaqueFirst = 0, opaqueLast = -1;  // the first and last such bins (first > last: none)
   std::vector<std::uint8_t> cellActive;  // per macrocell: can a sample inside it contribute?
   // the box around the active cells, one voxel wider (index space); clips: it leaves out some cells
   bool activeBoxClips = false;
