@@ -7,6 +7,7 @@
 
 #include "render/normal_code.h"
 #include "render/shading_table.h"
+#include "render/simd.h"
 
 namespace vol2 {
 namespace {
@@ -59,6 +60,29 @@ TEST(ShadingTable, PacksTheLightOfEveryCodeWithinHalfAUnit) {
     ASSERT_NEAR(diffuse, light.x, 0.5f * t.scale * 1.0001f) << code;
     ASSERT_NEAR(specular, light.y, 0.5f * t.scale * 1.0001f) << code;
   }
+}
+
+// The table is built in vector lanes where the CPU has them: the same
+// float operations as Lighting::at, so the very same table, for one light or
+// several, any whole shininess (0 too); a fractional one is lit one by one.
+TEST(ShadingTable, BuiltInLanesTheSameAsOneByOne) {
+  Lighting two(glm::normalize(glm::vec3(-0.2f, 0.7f, 0.4f)), 7);
+  two.add(two.viewDir, 0.6f);
+  two.add(glm::normalize(glm::vec3(1, -1, 0.5f)), 0.9f);
+  const Lighting lightings[] = {headlight({0.3f, -0.5f, 0.8f}), headlight({0, 0, -1}, 0), headlight({1, 2, 3}, 1),
+                                headlight({-1, 0.2f, 0}, 64), headlight({0.3f, 0.3f, 0.3f}, 7.5f), two};
+  int compared = 0;
+  for (int lanes : {8, 16}) {
+    const simd::Kernels* k = simd::kernels(lanes);
+    if (!k) continue;  // (AVX-512 where the CPU has it)
+    for (const Lighting& l : lightings) {
+      const ShadingTable inLanes = ShadingTable::build(l, k), oneByOne = ShadingTable::build(l, nullptr);
+      EXPECT_EQ(inLanes.scale, oneByOne.scale) << lanes << " lanes, shininess " << l.shininess;
+      EXPECT_TRUE(inLanes.packed == oneByOne.packed) << lanes << " lanes, shininess " << l.shininess;
+      ++compared;
+    }
+  }
+  if (compared == 0) GTEST_SKIP() << "this CPU has no AVX2";
 }
 
 TEST(ShadingTables, OneTableWhileTheLightsStayANewOneWhenTheyMove) {

@@ -3,9 +3,11 @@
 // diffuse and specular for every normal code as two 16-bit fractions of the
 // brightest (low half diffuse), so that one 4-byte read fetches both and the
 // table takes half the cache of two floats. Building it lights all 65k
-// directions; ShadingTables builds it once for every caster of a renderer
-// that renders the same view, and keeps it while view and lights stay (the
-// refinement levels of a view that does not move).
+// directions, in vector lanes where the CPU has them (a moving headlight
+// needs a new table for every view of a drag); ShadingTables builds it once
+// for every caster of a renderer that renders the same view, and keeps it
+// while view and lights stay (the refinement levels of a view that does not
+// move).
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -13,6 +15,7 @@
 #include <glm/glm.hpp>
 
 #include "render/keep_last.h"
+#include "render/simd.h"
 
 namespace vol2 {
 
@@ -37,7 +40,9 @@ struct ShadingTable {
   static constexpr glm::vec2 kNoGradientLight{1.0f, 0.0f};  // full diffuse, no highlight
   std::vector<std::uint32_t> packed;  // per normal code (0x10000)
   float scale = 0;                    // a fraction's unit: the brightest light / 65535
-  static ShadingTable build(const Lighting& lighting);
+  // the light of each direction in lanes where `lanes` is given (and the
+  // shininess a whole number): the same table, sooner
+  static ShadingTable build(const Lighting& lighting, const simd::Kernels* lanes = simd::kernels());
 };
 
 class ShadingTables {

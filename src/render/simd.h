@@ -56,8 +56,22 @@ struct Accum {
 // that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
+// Lighting::at (shading_table.h) for unit normals, in lanes: the same float
+// operations in the same order, so the same numbers. For the shading table,
+// which a moving headlight needs anew for every view.
+struct LightingData {
+  float view[3];        // towards the eye
+  const float* lights;  // per light its direction, halfway vector and intensity: 7 floats
+  int lightCount;
+  unsigned shininess;   // a whole number (Lighting::at raises to it by squaring)
+};
+// Normals (x, y, z)[i] for i < count, a multiple of 16; diffuse and specular out.
+using LightFn = void (*)(const LightingData&, const float* x, const float* y, const float* z, int count,
+                         float* diffuse, float* specular);
+
 struct Kernels {
   RunFn dvr8, dvr16, shaded8, shaded16, mip8, mip16;
+  LightFn light;
 };
 
 // The kernels of `lanes` lanes (8: AVX2, 16: AVX-512; 0: the widest this

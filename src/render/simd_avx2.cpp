@@ -11,6 +11,7 @@ struct Avx2 {
   static constexpr int kLanes = 8;
   using F = __m256;
   using I = __m256i;
+  using M = __m256;  // a lane condition: all bits set or none
   static F set(float x) { return _mm256_set1_ps(x); }
   static I seti(int x) { return _mm256_set1_epi32(x); }
   static I iota() { return _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7); }
@@ -42,6 +43,12 @@ struct Avx2 {
     v = _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
     return _mm256_cvtss_f32(_mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1))));
   }
+  static F loadu(const float* p) { return _mm256_loadu_ps(p); }
+  static void storeu(float* p, F a) { _mm256_storeu_ps(p, a); }
+  static F max(F a, F b) { return _mm256_max_ps(a, b); }  // a > b ? a : b
+  static F negate(F a) { return _mm256_xor_ps(a, set(-0.0f)); }
+  static M less(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+  static F select(M m, F a, F b) { return _mm256_blendv_ps(b, a, m); }  // m ? a : b
 };
 
 constexpr Kernels kAvx2 = kernelsOf<Avx2>();

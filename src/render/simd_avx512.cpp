@@ -12,6 +12,7 @@ struct Avx512 {
   static constexpr int kLanes = 16;
   using F = __m512;
   using I = __m512i;
+  using M = __mmask16;  // a lane condition
   static F set(float x) { return _mm512_set1_ps(x); }
   static I seti(int x) { return _mm512_set1_epi32(x); }
   static I iota() { return _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15); }
@@ -36,6 +37,12 @@ struct Avx512 {
   static unsigned lessOrEqual(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
   static unsigned equal(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_EQ_OQ); }
   static float largest(F v) { return _mm512_reduce_max_ps(v); }
+  static F loadu(const float* p) { return _mm512_loadu_ps(p); }
+  static void storeu(float* p, F a) { _mm512_storeu_ps(p, a); }
+  static F max(F a, F b) { return _mm512_max_ps(a, b); }  // a > b ? a : b
+  static F negate(F a) { return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a), seti(int(0x80000000u)))); }
+  static M less(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+  static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }  // m ? a : b
 };
 
 constexpr Kernels kAvx512 = kernelsOf<Avx512>();

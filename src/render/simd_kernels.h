@@ -248,9 +248,45 @@ int mip(const FrameData& F, const RayData& r, int k, int end, Accum& a, bool& do
 }
 
 template <class V>
+inline typename V::F dot(typename V::F x, typename V::F y, typename V::F z, const float* b) {
+  return V::add(V::add(V::mul(x, V::set(b[0])), V::mul(y, V::set(b[1]))), V::mul(z, V::set(b[2])));
+}
+
+// c^e by squaring, as Lighting::at raises to a whole shininess
+template <class V>
+inline typename V::F power(typename V::F c, unsigned e) {
+  auto r = V::set(1.0f);
+  for (;; c = V::mul(c, c)) {
+    if (e & 1) r = V::mul(r, c);
+    if (!(e >>= 1)) return r;
+  }
+}
+
+template <class V>
+void light(const LightingData& L, const float* x, const float* y, const float* z, int count, float* diffuse,
+           float* specular) {
+  const auto zero = V::set(0.0f);
+  for (int i = 0; i < count; i += V::kLanes) {
+    auto nx = V::loadu(x + i), ny = V::loadu(y + i), nz = V::loadu(z + i);
+    const auto away = V::less(dot<V>(nx, ny, nz, L.view), zero);  // two-sided: light the face we see
+    nx = V::select(away, V::negate(nx), nx), ny = V::select(away, V::negate(ny), ny);
+    nz = V::select(away, V::negate(nz), nz);
+    auto d = zero, s = zero;
+    for (int l = 0; l < L.lightCount; ++l) {
+      const float* light = L.lights + 7 * l;
+      const auto intensity = V::set(light[6]);
+      d = V::add(d, V::mul(intensity, V::max(dot<V>(nx, ny, nz, light), zero)));
+      s = V::add(s, V::mul(intensity, power<V>(V::max(dot<V>(nx, ny, nz, light + 3), zero), L.shininess)));
+    }
+    V::storeu(diffuse + i, d), V::storeu(specular + i, s);
+  }
+}
+
+template <class V>
 constexpr Kernels kernelsOf() {
   return {&composite<V, false, false>, &composite<V, true, false>, &composite<V, false, true>,
-          &composite<V, true, true>,  &mip<V, false>,           &mip<V, true>};
+          &composite<V, true, true>,  &mip<V, false>,           &mip<V, true>,
+          &light<V>};
 }
 
 }  // namespace
