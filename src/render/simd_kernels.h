@@ -262,6 +262,7 @@ inline typename V::F power(typename V::F c, unsigned e) {
   }
 }
 
+// simd.h's LightFn: Lighting::at for each normal, V::kLanes at a time.
 template <class V>
 void light(const LightingData& L, const float* x, const float* y, const float* z, int count, float* diffuse,
            float* specular) {
