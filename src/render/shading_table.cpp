@@ -76,8 +76,11 @@ class DirectionLight {
   }
   void operator()(int first, int count, float* diffuse, float* specular) const {
     const Directions& n = directions();
-    if (light_) return light_(data_, &n.x[std::size_t(first)], &n.y[std::size_t(first)], &n.z[std::size_t(first)],
-                              (count + 15) / 16 * 16, diffuse, specular);
+    if (light_) {  // a whole number of groups: the directions are padded, the chunk is a multiple of 16
+      const std::size_t at = std::size_t(first);
+      light_(data_, &n.x[at], &n.y[at], &n.z[at], (count + 15) / 16 * 16, diffuse, specular);
+      return;
+    }
     for (int i = 0; i < count; ++i) {
       const glm::vec2 l = lighting_.at(n[std::size_t(first + i)]);
       diffuse[i] = l.x, specular[i] = l.y;
