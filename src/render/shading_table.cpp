@@ -14,11 +14,14 @@ void Lighting::add(glm::vec3 dir, float i) {
   intensity.push_back(i);
 }
 
-// c^s for c in [0, 1]: by squaring where s is a whole number (the usual
-// shininess, and a headlight's table is made again for every view of a drag:
-// 65k powers per frame), else std::pow.
+// Whether c^s is taken by squaring: s a whole number (the usual shininess),
+// here and in the vector kernels, which take no other.
+static bool raisedBySquaring(float s) { return s >= 0 && s <= 1024 && s == std::floor(s); }
+
+// c^s for c in [0, 1]: by squaring where s is a whole number (c^0 = 1, as
+// std::pow), else std::pow.
 static float power(float c, float s) {
-  if (s >= 1 && s <= 1024 && s == std::floor(s)) {
+  if (raisedBySquaring(s)) {
     float r = 1;
     for (unsigned e = unsigned(s);; c *= c) {
       if (e & 1) r *= c;
@@ -63,9 +66,10 @@ static const Directions& directions() {
 class DirectionLight {
  public:
   static constexpr int kChunk = 1024;  // a multiple of the widest lanes
+  DirectionLight(const DirectionLight&) = delete;  // data_ points into lights_
   DirectionLight(const Lighting& lighting, const simd::Kernels* lanes) : lighting_(lighting) {
     const float s = lighting.shininess;
-    if (!lanes || !(s >= 0 && s <= 1024 && s == std::floor(s))) return;
+    if (!lanes || !raisedBySquaring(s)) return;
     light_ = lanes->light;
     for (std::size_t i = 0; i < lighting.dirs.size(); ++i) {
       const glm::vec3 d = lighting.dirs[i], h = lighting.halfway[i];
