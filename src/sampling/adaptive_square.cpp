@@ -197,13 +197,6 @@ class Decisions {
   bool useSurfaces_;
 };
 
-bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces) {
-  if (useSurfaces && a.surfaces != b.surfaces) return true;
-  for (int c = 0; c < 4; ++c)
-    if (std::fabs(a.rgba[c] - b.rgba[c]) > threshold) return true;
-  return false;
-}
-
 SquareRefinement::SquareRefinement(int side, int coarse, Subdivision mode, float threshold, bool useSurfaces)
     : mode_(mode), threshold_(threshold), useSurfaces_(useSurfaces), step_(coarse) {
   checkSteps(side, coarse);
@@ -255,7 +248,9 @@ void SquareRefinement::advance() {
         next_ = Round::Fill;
         break;
       case Round::Fill:
-        fillLevel(sq_, step_);
+        // partial subdivision filled the level in its midpoints round, from
+        // the same s-lattice: the positions still uncast would get the same
+        if (mode_ == Subdivision::Full) fillLevel(sq_, step_);
         step_ /= 2;
         next_ = Round::Level;
         break;

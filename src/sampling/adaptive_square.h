@@ -18,6 +18,7 @@
 //
 // Pure: no dependency on the renderer or the pipeline; the caller supplies a
 // function that casts one ray.
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <functional>
@@ -55,8 +56,15 @@ struct AdaptiveSquare {
 };
 
 // Two samples differ when any RGBA channel differs by more than `threshold`,
-// or (useSurfaces) their surface codes differ.
-bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces);
+// or (useSurfaces) their surface codes differ. Inline: the decisions of a
+// square ask it several times for each position.
+inline bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces) {
+  if (useSurfaces && a.surfaces != b.surfaces) return true;
+  const glm::vec4 d = a.rgba - b.rgba;
+  // no early exit per channel: four compares and one branch
+  return (std::fabs(d.x) > threshold) | (std::fabs(d.y) > threshold) | (std::fabs(d.z) > threshold) |
+         (std::fabs(d.w) > threshold);
+}
 
 class Decisions;
 
