@@ -9,6 +9,7 @@
 
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
+#include "pipeline/square_parts.h"
 #include "pipeline/volume_part.h"
 #include "vol2/error.h"
 #include "sampling/adaptive_square.h"
@@ -77,29 +78,38 @@ class Caster {
     enterUnit(rect);
     RenderStats stats;
     std::uint64_t rays = 0;
-    std::optional<AdaptiveSquare> square;
-    if (spec_.adaptive && frame_) square = sampleAdaptively(rect, stats);
+    if (spec_.deliversSquares(map_.slabs)) {
+      const AdaptiveSquare square = sampleAdaptively(rect, stats);
+      sendSquareParts(t_, node_, map_, grid_, spec_.frame, unit, rect, square);
+      rays = std::uint64_t(square.raysCast);
+    } else {
+      rays = castSegments(unit, rect, stats);
+    }
+    if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
+    double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    msg::UnitDone d{spec_.frame, unit, slab_, seconds, frame_ ? rays : 0, stats.samples,
+                    stats.samplesSkipped, stats.raysTerminatedEarly};
+    t_.send(node_, NodeMap::kMaster, wire::encode(d));
+  }
+
+  // Every sample of the unit this frame casts, as this slab's segments to
+  // the compositors of the bands it covers; returns how many.
+  std::uint64_t castSegments(int unit, const SampleRect& rect, RenderStats& stats) {
     const double s = grid_.spacing;
+    std::uint64_t rays = 0;
     for (int band = 0; band < map_.compositors; ++band) {
       SampleRect part = rect.intersect(bandRect(grid_, band, map_.compositors));
       if (part.empty()) continue;
       msg::Segments m{spec_.frame, unit, slab_, part, {}};
       m.segments.reserve(std::size_t(part.count()));
       for (int y = part.y0; y < part.y1; ++y)
-        for (int x = part.x0; x < part.x1; ++x) {
-          if (!castsSample(spec_, x, y)) continue;
-          if (square) m.segments.push_back(segmentOf(square->at(x - rect.x0, y - rect.y0)));
-          else m.segments.push_back(frame_ ? castRay(x * s + 0.5, y * s + 0.5, stats) : RaySegment{});
-        }
-      if (!square) rays += m.segments.size();
+        for (int x = part.x0; x < part.x1; ++x)
+          if (castsSample(spec_, x, y))
+            m.segments.push_back(frame_ ? castRay(x * s + 0.5, y * s + 0.5, stats) : RaySegment{});
+      rays += m.segments.size();
       if (!m.segments.empty()) t_.send(node_, map_.compositor(band), wire::encode(m));
     }
-    if (square) rays = std::uint64_t(square->raysCast);
-    if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
-    double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    msg::UnitDone d{spec_.frame, unit, slab_, seconds, frame_ ? rays : 0, stats.samples,
-                    stats.samplesSkipped, stats.raysTerminatedEarly};
-    t_.send(node_, NodeMap::kMaster, wire::encode(d));
+    return rays;
   }
 
   // The square with its replicated far edges (shared with the neighbours, so

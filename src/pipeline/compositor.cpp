@@ -10,6 +10,7 @@
 
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
+#include "pipeline/square_parts.h"
 
 namespace vol2 {
 
@@ -53,8 +54,8 @@ class Compositor {
     // one slab: each segment is its ray's sample, composited as it comes (no
     // copy of them all to composite at the end)
     direct_ = map_.slabs == 1 && !spec.bypassed(Stage::Compositors);
-    if (spec.refinesOnCompositors(map_.slabs)) {
-      // one finished part from the refiner of each square that covers the band
+    if (spec.deliversSquares(map_.slabs)) {
+      // one finished part of each square that covers the band
       parts_.clear();
       missing_ = 0;
       units_ = workUnits(spec);
@@ -125,7 +126,12 @@ class Compositor {
     r.refinement.supply(composited);
     r.received = 0;
     ++r.round;
-    if (r.refinement.complete()) return deliver(m.unit, r.refinement.square());
+    if (r.refinement.complete()) {
+      sendSquareParts(t_, node_, map_, grid_, spec_.frame, m.unit, units_.at(std::size_t(m.unit)),
+                      r.refinement.square());
+      refining_.erase(it);
+      return;
+    }
     r.parts.assign(r.refinement.wanted().size() * map_.slabs, RaySegment{});
     msg::CastPositions next{spec_.frame, m.unit, r.round,
                             {r.refinement.wanted().begin(), r.refinement.wanted().end()}};
@@ -140,32 +146,16 @@ class Compositor {
     refinementCost_.unitSeconds.at(std::size_t(unit)) += c.seconds;
   }
 
-  void deliver(int unit, const AdaptiveSquare& square) {
-    const SampleRect& u = units_.at(std::size_t(unit));
-    for (int band = 0; band < map_.compositors; ++band) {
-      SampleRect part = u.intersect(bandRect(grid_, band, map_.compositors));
-      if (part.empty()) continue;
-      msg::RefinedPart out{spec_.frame, unit, part, {}, {}};
-      for (int y = part.y0; y < part.y1; ++y)
-        for (int x = part.x0; x < part.x1; ++x) {
-          const SquareSample& q = square.at(x - u.x0, y - u.y0);
-          out.rgba.push_back(q.rgba);
-          out.depth.push_back(q.depth);
-        }
-      t_.send(node_, map_.compositor(band), wire::encode(out));
-    }
-    refining_.erase(unit);
-  }
-
   void take(const msg::RefinedPart& m) {
     if (m.frame != spec_.frame) return;
     const SampleRect& part = m.rect;
     if (!part.inside(rect_) || m.rgba.size() != std::size_t(part.count()) || m.depth.size() != m.rgba.size())
       throw std::runtime_error("refined part outside the band");
+    // an adaptive frame casts every sample of its level (no reuse, no partial updating)
     std::size_t i = 0;
     for (int y = part.y0; y < part.y1; ++y)
-      for (int x = part.x0; x < part.x1; ++x, ++i)
-        if (castsSample(spec_, x, y)) samples_[pixel(x, y)] = m.rgba[i], depth_[pixel(x, y)] = m.depth[i];
+      for (std::size_t x = part.x0, at = pixel(part.x0, y); x < std::size_t(part.x1); ++x, ++i, at += grid_.spacing)
+        samples_[at] = m.rgba[i], depth_[at] = m.depth[i];
     if (--missing_ == 0) finish();
   }
 
@@ -173,7 +163,7 @@ class Compositor {
     auto t0 = Clock::now();
     const bool refined = spec_.refinesOnCompositors(map_.slabs);
     if (refined) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
-    const bool compute = !spec_.bypassed(Stage::Compositors) && !refined && !direct_;
+    const bool compute = !spec_.bypassed(Stage::Compositors) && !spec_.deliversSquares(map_.slabs) && !direct_;
     std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
     msg::BandDone out{spec_.frame, band_, rect_, std::vector<glm::vec4>(n), std::vector<float>(n)};
     for (int y = rect_.y0; y < rect_.y1; ++y)

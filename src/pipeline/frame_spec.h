@@ -41,6 +41,15 @@ struct FrameSpec {
     return adaptive != 0 && slabs > 1 && balance == Balance::Squares && !bypassed(Stage::Casters) &&
            !bypassed(Stage::Compositors);
   }
+  // Adaptive squares reach the compositors finished, colour and depth per
+  // sample (RefinedPart): from their refiner, or with one slab from the
+  // caster that sampled them (a whole ray needs no compositing, so the rest
+  // of its segment would travel for nothing). Otherwise an adaptive frame's
+  // casters cast every sample (with slabs and the compositors by-passed,
+  // nothing would choose the positions).
+  bool deliversSquares(int slabs) const {
+    return refinesOnCompositors(slabs) || (adaptive != 0 && slabs == 1 && !bypassed(Stage::Casters));
+  }
 
   template <class A> void fields(A& a) {
     a(frame, camera.position, camera.focalPoint, camera.viewUp, camera.viewAngle, camera.windowCenter);
