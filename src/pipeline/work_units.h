@@ -66,11 +66,6 @@ struct SquareSampling {
 };
 SquareSampling squareSampling(const FrameSpec& spec);
 inline SquareSample sampleOf(const RaySegment& r) { return {r.rgba, r.surfaces, r.start, r.depth, r.value}; }
-inline RaySegment segmentOf(const SquareSample& q) {
-  RaySegment r;
-  r.rgba = q.rgba, r.surfaces = q.surfaces, r.start = q.start, r.depth = q.depth, r.value = q.value;
-  return r;
-}
 
 // The band whose rows hold sample row `row`.
 int bandOfRow(const SampleGrid& grid, int row, int bands);
