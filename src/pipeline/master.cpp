@@ -21,7 +21,15 @@ class Master {
       Envelope e = t_.receive(NodeMap::kMaster);
       switch (msg::typeOf(e.bytes)) {
         case msg::Type::RenderRequest: begin(msg::decode<msg::RenderRequest>(e.bytes).spec); break;
-        case msg::Type::WorkRequest: handOut(e.from, msg::decode<msg::WorkRequest>(e.bytes).slab); break;
+        case msg::Type::WorkRequest: {
+          // a caster's first two units: from then on it finds the next one
+          // queued when it reports a unit done, instead of idling for the
+          // answer (a round trip and two wake-ups per unit)
+          const int slab = msg::decode<msg::WorkRequest>(e.bytes).slab;
+          handOut(e.from, slab);
+          if (!queues_.at(slab).empty()) handOut(e.from, slab);
+          break;
+        }
         case msg::Type::UnitDone: {
           auto d = msg::decode<msg::UnitDone>(e.bytes);
           record(e.from, d);
