@@ -37,9 +37,20 @@ class Resampler {
   void begin(const FrameSpec& spec) {
     spec_ = spec;
     grid_ = SampleGrid::of(spec);
-    std::size_t n = std::size_t(grid_.columns()) * grid_.rows();
-    rgba_.assign(n, glm::vec4(0));
-    depth_.assign(n, std::numeric_limits<float>::infinity());
+    const int w = spec.options.width, h = spec.options.height;
+    out_.frame = spec.frame, out_.width = w, out_.height = h;
+    out_.rgba.resize(std::size_t(w) * h);  // kept from frame to frame: no clearing when the size stays
+    out_.depth.resize(out_.rgba.size());
+    // One sample per pixel and a kernel through its samples: the image is
+    // the grid itself, and the bands go straight into it (the compositors'
+    // bands cover every row, so nothing of the last frame is left).
+    direct_ = !spec.bypassed(Stage::Resampler) && grid_.spacing == 1 && grid_.columns() == w &&
+              grid_.rows() == h && isInterpolating(parseFilter(spec.filter));
+    if (!direct_) {
+      std::size_t n = std::size_t(grid_.columns()) * grid_.rows();
+      rgba_.assign(n, glm::vec4(0));
+      depth_.assign(n, std::numeric_limits<float>::infinity());
+    }
     bandsMissing_ = map_.compositors;
     compositeSeconds_ = 0;
   }
@@ -50,11 +61,13 @@ class Resampler {
     if (!r.empty() && (!r.inside({0, 0, grid_.columns(), grid_.rows()}) || b.rgba.size() != std::size_t(r.count()) ||
                        b.depth.size() != b.rgba.size()))
       throw std::runtime_error("band outside the sample grid");
+    std::vector<glm::vec4>& rgba = direct_ ? out_.rgba : rgba_;
+    std::vector<float>& depth = direct_ ? out_.depth : depth_;
     const std::size_t row = r.empty() ? 0 : std::size_t(r.x1 - r.x0);
     for (int y = r.y0; y < r.y1 && row > 0; ++y) {  // row by row
       const std::size_t from = std::size_t(y - r.y0) * row, to = std::size_t(y) * grid_.columns() + r.x0;
-      std::copy_n(b.rgba.begin() + from, row, rgba_.begin() + to);
-      std::copy_n(b.depth.begin() + from, row, depth_.begin() + to);
+      std::copy_n(b.rgba.begin() + from, row, rgba.begin() + to);
+      std::copy_n(b.depth.begin() + from, row, depth.begin() + to);
     }
     compositeSeconds_ += b.seconds;
     if (--bandsMissing_ == 0) finish();
@@ -63,33 +76,40 @@ class Resampler {
   void finish() {
     auto t0 = Clock::now();
     const int w = spec_.options.width, h = spec_.options.height, sp = grid_.spacing;
-    msg::FrameDone out{spec_.frame, w, h, std::vector<glm::vec4>(std::size_t(w) * h),
-                       std::vector<float>(std::size_t(w) * h)};
-    if (!spec_.bypassed(Stage::Resampler)) {
-      const int cols = grid_.columns(), rows = grid_.rows();
-      reconstruct(rgba_, cols, rows, sp, parseFilter(spec_.filter), out.rgba, w, h);
-      // the nearest sample's column of each pixel column, worked out once (a
-      // division per pixel cost more than the copy)
-      std::vector<int> nearestColumn(std::size_t(w), 0);
-      for (int x = 0; x < w; ++x) nearestColumn[std::size_t(x)] = std::min((x + sp / 2) / sp, cols - 1);
-      for (int y = 0; y < h; ++y) {
-        const float* samples = &depth_[std::size_t(std::min((y + sp / 2) / sp, rows - 1)) * cols];
-        float* pixels = &out.depth[std::size_t(y) * w];
-        for (int x = 0; x < w; ++x) pixels[x] = samples[nearestColumn[std::size_t(x)]];
-      }
-      drawLines(out.rgba, out.depth, w, h, spec_.camera, spec_.options.geometry.lines);
+    if (spec_.bypassed(Stage::Resampler)) {
+      std::fill(out_.rgba.begin(), out_.rgba.end(), glm::vec4(0));
+      std::fill(out_.depth.begin(), out_.depth.end(), 0.0f);
+    } else {
+      if (!direct_) reconstructImage(w, h, sp);
+      drawLines(out_.rgba, out_.depth, w, h, spec_.camera, spec_.options.geometry.lines);
     }
-    out.compositeSeconds = compositeSeconds_;
-    out.resampleSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    t_.send(NodeMap::kResampler, NodeMap::kFrontEnd, wire::encode(out));
+    out_.compositeSeconds = compositeSeconds_;
+    out_.resampleSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    t_.send(NodeMap::kResampler, NodeMap::kFrontEnd, wire::encode(out_));
+  }
+
+  void reconstructImage(int w, int h, int sp) {
+    const int cols = grid_.columns(), rows = grid_.rows();
+    reconstruct(rgba_, cols, rows, sp, parseFilter(spec_.filter), out_.rgba, w, h);
+    // the nearest sample's column of each pixel column, worked out once (a
+    // division per pixel cost more than the copy)
+    std::vector<int> nearestColumn(std::size_t(w), 0);
+    for (int x = 0; x < w; ++x) nearestColumn[std::size_t(x)] = std::min((x + sp / 2) / sp, cols - 1);
+    for (int y = 0; y < h; ++y) {
+      const float* samples = &depth_[std::size_t(std::min((y + sp / 2) / sp, rows - 1)) * cols];
+      float* pixels = &out_.depth[std::size_t(y) * w];
+      for (int x = 0; x < w; ++x) pixels[x] = samples[nearestColumn[std::size_t(x)]];
+    }
   }
 
   Transport& t_;
   NodeMap map_;
   FrameSpec spec_;
   SampleGrid grid_;
-  std::vector<glm::vec4> rgba_;
+  std::vector<glm::vec4> rgba_;  // the sample grid (unless direct_)
   std::vector<float> depth_;
+  bool direct_ = false;
+  msg::FrameDone out_;  // the display image
   int bandsMissing_ = 0;
   double compositeSeconds_ = 0;
 };
