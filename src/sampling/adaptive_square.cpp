@@ -20,30 +20,30 @@ void checkSteps(int side, int coarse) {
 
 // The value and code for a filled position from the positions it lies
 // between (two ends of an edge or four corners of a cell, row-major order).
+// Written out without branches on the samples (a fill is made for most
+// positions of a square, and which way a branch on them goes is not
+// predictable).
 template <int N>
 void fillFrom(AdaptiveSquare& sq, int target, const int (&from)[N]) {
-  glm::vec4 sum{0.0f};
-  for (int i : from) sum += sq.values[std::size_t(i)].rgba;
+  const SquareSample* v[N];
+  for (int i = 0; i < N; ++i) v[i] = &sq.values[std::size_t(from[i])];
+  glm::vec4 sum = v[0]->rgba;  // 0 + the first, as a sum from zero would be
+  float start = v[0]->start, depth = v[0]->depth, value = v[0]->value;
+  bool same = true;
+  for (int i = 1; i < N; ++i) {
+    sum += v[i]->rgba;
+    start = std::min(start, v[i]->start), depth = std::min(depth, v[i]->depth), value = std::max(value, v[i]->value);
+    same &= v[i]->surfaces == v[0]->surfaces;
+  }
+  // the code they share; where they disagree, the first cast one's, else the first's
+  std::uint32_t surfaces = v[0]->surfaces;
+  if (!same)
+    for (int i = N - 1; i >= 0; --i)
+      if (sq.cast[std::size_t(from[i])]) surfaces = v[i]->surfaces;
   SquareSample& out = sq.values[std::size_t(target)];
   out.rgba = sum * (1.0f / float(N));
-  bool same = true;
-  for (int i : from) same = same && sq.values[std::size_t(i)].surfaces == sq.values[std::size_t(from[0])].surfaces;
-  int pick = from[0];
-  if (!same)
-    for (int i : from)
-      if (sq.cast[std::size_t(i)]) {
-        pick = i;
-        break;
-      }
-  out.surfaces = sq.values[std::size_t(pick)].surfaces;
-  out.start = out.depth = std::numeric_limits<float>::infinity();
-  out.value = -1;
-  for (int i : from) {
-    const SquareSample& v = sq.values[std::size_t(i)];
-    out.start = std::min(out.start, v.start);
-    out.depth = std::min(out.depth, v.depth);
-    out.value = std::max(out.value, v.value);
-  }
+  out.surfaces = surfaces;
+  out.start = start, out.depth = depth, out.value = value;
 }
 
 // Fill the uncast positions that first appear at step s/2: midpoints of the
