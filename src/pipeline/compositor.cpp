@@ -44,18 +44,13 @@ class Compositor {
     grid_ = SampleGrid::of(spec);
     rect_ = bandRect(grid_, band_, map_.compositors);
     compositing_ = Renderer::compositingOf(spec.options.mode);
-    // which samples of the band this frame casts, and where their segments go
-    slot_.assign(rect_.empty() ? 0 : std::size_t(rect_.count()), -1);
-    int casts = 0;
-    for (int y = rect_.y0; y < rect_.y1; ++y)
-      for (int x = rect_.x0; x < rect_.x1; ++x)
-        if (castsSample(spec, x, y)) slot_[local(x, y)] = casts++;
     refining_.clear();
     // one slab: each segment is its ray's sample, composited as it comes (no
     // copy of them all to composite at the end)
     direct_ = map_.slabs == 1 && !spec.bypassed(Stage::Compositors);
     if (spec.deliversSquares(map_.slabs)) {
-      // one finished part of each square that covers the band
+      // one finished part of each square that covers the band (no segments)
+      slot_.clear();
       parts_.clear();
       missing_ = 0;
       units_ = workUnits(spec);
@@ -63,10 +58,22 @@ class Compositor {
       refinementCost_ = msg::RefinementCost{spec.frame, std::vector<msg::CastCost>(std::size_t(map_.casters)),
                                             std::vector<double>(units_.size(), 0.0)};
     } else {
+      const int casts = chooseSlots();
       parts_.assign(direct_ ? 0 : std::size_t(casts) * map_.slabs, RaySegment{});
       missing_ = std::size_t(casts) * map_.slabs;
     }
     if (missing_ == 0) finish();
+  }
+
+  // Which samples of the band this frame casts, and where their segments
+  // go (slot_); returns how many.
+  int chooseSlots() {
+    slot_.assign(rect_.empty() ? 0 : std::size_t(rect_.count()), -1);
+    int casts = 0;
+    for (int y = rect_.y0; y < rect_.y1; ++y)
+      for (int x = rect_.x0; x < rect_.x1; ++x)
+        if (castsSample(spec_, x, y)) slot_[local(x, y)] = casts++;
+    return casts;
   }
 
   void resize(const FrameSpec& spec) {
@@ -88,6 +95,7 @@ class Compositor {
     // checked once, so that the loop below needs no check per sample
     if (m.slab < 0 || m.slab >= map_.slabs || !m.rect.inside(rect_))
       throw std::runtime_error("segments outside the band");
+    if (slot_.empty()) throw std::runtime_error("segments in a frame whose squares arrive finished");
     std::size_t i = 0;
     for (int y = m.rect.y0; y < m.rect.y1 && i < m.segments.size(); ++y)
       for (int x = m.rect.x0; x < m.rect.x1 && i < m.segments.size(); ++x) {
@@ -164,23 +172,29 @@ class Compositor {
     const bool refined = spec_.refinesOnCompositors(map_.slabs);
     if (refined) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
     const bool compute = !spec_.bypassed(Stage::Compositors) && !spec_.deliversSquares(map_.slabs) && !direct_;
-    std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
-    msg::BandDone out{spec_.frame, band_, rect_, std::vector<glm::vec4>(n), std::vector<float>(n)};
+    if (compute) compositeParts();
+    msg::BandDone out{spec_.frame, band_, rect_, {}, {}};
+    const std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
+    out.rgba.reserve(n), out.depth.reserve(n);
     for (int y = rect_.y0; y < rect_.y1; ++y)
-      for (int x = rect_.x0; x < rect_.x1; ++x) {
-        std::size_t at = pixel(x, y);
-        int slot = slot_[local(x, y)];
-        if (slot >= 0 && compute) {
-          RaySegment r = compositeSegments({&parts_[std::size_t(slot) * map_.slabs], std::size_t(map_.slabs)},
-                                           compositing_);
-          samples_[at] = r.rgba;
-          depth_[at] = r.depth;
-        }
-        out.rgba[local(x, y)] = samples_[at];
-        out.depth[local(x, y)] = depth_[at];
+      for (std::size_t x = rect_.x0, at = pixel(rect_.x0, y); x < std::size_t(rect_.x1); ++x, at += grid_.spacing) {
+        out.rgba.push_back(samples_[at]);
+        out.depth.push_back(depth_[at]);
       }
     out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     t_.send(node_, NodeMap::kResampler, wire::encode(out));
+  }
+
+  // several slabs: each sample cast from its slabs' segments, front to back
+  void compositeParts() {
+    for (int y = rect_.y0; y < rect_.y1; ++y)
+      for (int x = rect_.x0; x < rect_.x1; ++x)
+        if (const int slot = slot_[local(x, y)]; slot >= 0) {
+          RaySegment r = compositeSegments({&parts_[std::size_t(slot) * map_.slabs], std::size_t(map_.slabs)},
+                                           compositing_);
+          samples_[pixel(x, y)] = r.rgba;
+          depth_[pixel(x, y)] = r.depth;
+        }
   }
 
   Transport& t_;
