@@ -185,7 +185,7 @@ class Compositor {
     t_.send(node_, NodeMap::kResampler, wire::encode(out));
   }
 
-  // several slabs: each sample cast from its slabs' segments, front to back
+  // several slabs: each sample this frame casts, from its slabs' segments front to back
   void compositeParts() {
     for (int y = rect_.y0; y < rect_.y1; ++y)
       for (int x = rect_.x0; x < rect_.x1; ++x)

@@ -97,8 +97,9 @@ struct CastPositions {
   std::vector<std::int32_t> positions;
   template <class A> void fields(A& a) { a(frame, unit, round, positions); }
 };
-// refiner -> the compositor of each band the square covers: its finished
-// samples there (every sample of `rect`, row by row)
+// refiner (or, with one slab, the square's caster: FrameSpec::deliversSquares)
+// -> the compositor of each band the square covers: its finished samples
+// there (every sample of `rect`, row by row)
 struct RefinedPart {
   static constexpr Type kType = Type::RefinedPart;
   std::uint64_t frame = 0;

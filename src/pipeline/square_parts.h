@@ -12,8 +12,9 @@
 
 namespace vol2 {
 
-// `rect`: the square's samples in the frame's grid (unit `unit`); `square`
-// holds them, its far edge (the next square's first samples) left out.
+// `rect`: the square's samples in the frame's grid (unit `unit`). `square`
+// holds them and its far edge too (the next square's first samples), which
+// is not sent.
 void sendSquareParts(Transport& t, int from, const NodeMap& map, const SampleGrid& grid, std::uint64_t frame,
                      int unit, const SampleRect& rect, const AdaptiveSquare& square);
 
