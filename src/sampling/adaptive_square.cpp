@@ -20,9 +20,9 @@ void checkSteps(int side, int coarse) {
 
 // The value and code for a filled position from the positions it lies
 // between (two ends of an edge or four corners of a cell, row-major order).
-// Written out without branches on the samples (a fill is made for most
-// positions of a square, and which way a branch on them goes is not
-// predictable).
+// The sums, minima and maxima without branches on the samples (a fill is
+// made for most positions of a square, and which way a branch on them goes
+// is not predictable); only codes that disagree take a branch.
 template <int N>
 void fillFrom(AdaptiveSquare& sq, int target, const int (&from)[N]) {
   const SquareSample* v[N];
