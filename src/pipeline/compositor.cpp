@@ -55,8 +55,9 @@ class Compositor {
       missing_ = 0;
       units_ = workUnits(spec);
       for (const SampleRect& u : units_) missing_ += u.intersect(rect_).empty() ? 0 : 1;
-      refinementCost_ = msg::RefinementCost{spec.frame, std::vector<msg::CastCost>(std::size_t(map_.casters)),
-                                            std::vector<double>(units_.size(), 0.0)};
+      if (spec.refinesOnCompositors(map_.slabs))  // what this compositor's later rounds cost, for the master
+        refinementCost_ = msg::RefinementCost{spec.frame, std::vector<msg::CastCost>(std::size_t(map_.casters)),
+                                              std::vector<double>(units_.size(), 0.0)};
     } else {
       const int casts = chooseSlots();
       parts_.assign(direct_ ? 0 : std::size_t(casts) * map_.slabs, RaySegment{});
@@ -169,10 +170,9 @@ class Compositor {
 
   void finish() {
     auto t0 = Clock::now();
-    const bool refined = spec_.refinesOnCompositors(map_.slabs);
-    if (refined) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
-    const bool compute = !spec_.bypassed(Stage::Compositors) && !spec_.deliversSquares(map_.slabs) && !direct_;
-    if (compute) compositeParts();
+    if (spec_.refinesOnCompositors(map_.slabs)) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
+    // segments kept (several slabs, or this stage by-passed) are composited now, unless by-passed
+    if (!parts_.empty() && !spec_.bypassed(Stage::Compositors)) compositeParts();
     msg::BandDone out{spec_.frame, band_, rect_, {}, {}};
     const std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
     out.rgba.reserve(n), out.depth.reserve(n);
