@@ -50,8 +50,11 @@ target_link_libraries(vol2 PUBLIC glm::glm Threads::Threads
 target_include_directories(vol2 SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_compile_options(vol2 PRIVATE -Wall -Wextra -O3 -march=x86-64-v2)
 # the vector kernels, each called only where the CPU has its instructions; rounded like the scalar code
-set_source_files_properties(src/render/simd_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
-set_source_files_properties(src/render/simd_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-ffp-contract=off")
+# (GCC 12 warns of the undefined vectors inside its own intrinsics: not ours to mend)
+set_source_files_properties(src/render/simd_avx2.cpp PROPERTIES COMPILE_OPTIONS
+                            "-mavx2;-ffp-contract=off;-Wno-uninitialized")
+set_source_files_properties(src/render/simd_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                            "-mavx512f;-ffp-contract=off;-Wno-uninitialized")
 set_target_properties(vol2 PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 file(GLOB VOL2_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)

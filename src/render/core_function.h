@@ -22,12 +22,14 @@
 //   static simd::RunFn simdRunOf(kernels, wide);   the kernel for 8/16-bit codes
 //   static simd::Accum toAccum(state);             the state a run continues
 //   static void fromAccum(state, accum);
+//   static simd::PacketFn packetRunOf(kernels, wide);  (optional) rays as packets
 //
 // Adding a mode is writing one such struct in src/render/cores/ and
 // registering it there with VOL2_REGISTER_CORE(Struct, "name").
 #include <string>
 #include <vector>
 
+#include "render/packet_marcher.h"
 #include "render/prepared_frame.h"
 #include "render/ray_marcher.h"
 
@@ -37,6 +39,8 @@ struct CoreEntry {
   std::string name;
   CastFunction cast8, cast16;
   simd::RunFn (*simdRun)(const simd::Kernels&, bool wide);  // null: scalar only
+  simd::PacketFn (*packetRun)(const simd::Kernels&, bool wide);  // null: no packets
+  PacketCastFunction castPacket;
   bool (*cellActive)(const PreparedFrame&, const TransferTables&, float lo, float hi);
   bool shaded;
   Compositing compositing;
@@ -58,8 +62,11 @@ struct CoreRegistrar {
   explicit CoreRegistrar(const char* name) {
     simd::RunFn (*simdRun)(const simd::Kernels&, bool) = nullptr;
     if constexpr (requires { Core::simdRunOf; }) simdRun = &Core::simdRunOf;
+    simd::PacketFn (*packetRun)(const simd::Kernels&, bool) = nullptr;
+    PacketCastFunction castPacket = nullptr;
+    if constexpr (requires { Core::packetRunOf; }) packetRun = &Core::packetRunOf, castPacket = &marchPacket<Core>;
     CoreRegistry::instance().add({name, &marchRay<Core, std::uint8_t>, &marchRay<Core, std::uint16_t>, simdRun,
-                                  &Core::cellActive, Core::kShaded, Core::kCompositing});
+                                  packetRun, castPacket, &Core::cellActive, Core::kShaded, Core::kCompositing});
   }
 };
 

@@ -58,6 +58,10 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   if (!options.simd || !k || !core.simdRun || !addressable) return;
   if (core.shaded && !options.precomputedNormals) return;
   simdRun = core.simdRun(*k, field.wide());
+  if (core.packetRun && !geometry) {
+    packetRun = core.packetRun(*k, field.wide());
+    packetCast = core.castPacket, packetLanes = k->packetLanes;
+  }
   const BrickLayout& L = field.layout();
   simdFrame.codes = field.wide() ? static_cast<const void*>(field.codes16()) : field.codes8();
   for (int a = 0; a < 3; ++a) {
@@ -172,7 +176,7 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
 
 void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) const {
   const Macrocells& c = field.cells();
-  t.cellActive.resize(c.lo.size());
+  t.cellActive.assign(c.lo.size() + simd::kGatherPad, 0);  // padded for the packet kernels' 4-byte gathers
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
   std::size_t i = 0;  // cells in index order: x fastest
   for (int z = 0; z < c.cells.z; ++z)

@@ -26,6 +26,8 @@ class PreparedFrame;
 struct CoreEntry;
 
 using CastFunction = RaySegment (*)(const PreparedFrame&, const RayWalk&, RenderStats&);
+using PacketCastFunction = void (*)(const PreparedFrame&, const double* x, const double* y, int n, RaySegment* out,
+                                    RenderStats&);
 
 struct IsoLevel {
   float code;        // threshold in code units
@@ -54,6 +56,17 @@ class PreparedFrame {
     geometry->collect(pixelRays.ray(x, y), w, triangles, hits);
     if (hits.count > 0) w.hits = &hits;
     return castFn(*this, w, stats);
+  }
+
+  // The rays through image points (x[i], y[i]), i < n, into out[i]: as cast()
+  // one by one, or as packets of rays whose pixels lie close together.
+  void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
+                const std::vector<std::uint32_t>* triangles = nullptr) const {
+    if (!packetCast) {
+      for (int i = 0; i < n; ++i) out[i] = cast(x[i], y[i], stats, triangles);
+      return;
+    }
+    for (int i = 0; i < n; i += packetLanes) packetCast(*this, x + i, y + i, std::min(packetLanes, n - i), out + i, stats);
   }
 
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
@@ -91,6 +104,10 @@ class PreparedFrame {
   std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none
   simd::RunFn simdRun = nullptr;  // the mode's vector kernel for runs of samples, if any and enabled
   simd::FrameData simdFrame{};
+  // the mode's packet kernel, where it has one and the frame has no geometry
+  simd::PacketFn packetRun = nullptr;
+  PacketCastFunction packetCast = nullptr;
+  int packetLanes = 1;
 
  private:
   void prepareWalks();

@@ -155,7 +155,7 @@ void RenderField::buildMacrocells() {
   cells_.cells = glm::max((d - 1 + c - 1) / c, glm::ivec3(1));
   std::size_t n = std::size_t(cells_.cells.x) * cells_.cells.y * cells_.cells.z;
   cells_.lo.assign(n, 0);
-  cells_.hi.assign(n, 0);
+  cells_.hi.assign(n + simd::kGatherPad, 0);  // padded for the packet kernels' 4-byte gathers
   parallelFor(cells_.cells.z, 0, [&](int cz, unsigned) {
     for (int cy = 0; cy < cells_.cells.y; ++cy)
       for (int cx = 0; cx < cells_.cells.x; ++cx) {

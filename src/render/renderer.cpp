@@ -103,12 +103,20 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
     int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;
     std::vector<std::uint32_t> triangles;
     if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + kTile, y0 + kTile);
-    for (int y = y0; y < std::min(y0 + kTile, options.height); ++y)
-      for (int x = x0; x < std::min(x0 + kTile, options.width); ++x) {
-        RaySegment s = frame.cast(x + 0.5, y + 0.5, st, &triangles);
-        std::size_t i = std::size_t(y) * options.width + x;
-        img.rgba[i] = s.rgba;
-        img.depth[i] = s.depth;
+    // blocks of 4x4 pixels: a packet's rays (castMany) are each other's neighbours
+    constexpr int kBlock = 4;
+    const int x1 = std::min(x0 + kTile, options.width), y1 = std::min(y0 + kTile, options.height);
+    for (int by = y0; by < y1; by += kBlock)
+      for (int bx = x0; bx < x1; bx += kBlock) {
+        double px[kBlock * kBlock], py[kBlock * kBlock];
+        std::size_t at[kBlock * kBlock];
+        int n = 0;
+        for (int y = by; y < std::min(by + kBlock, y1); ++y)
+          for (int x = bx; x < std::min(bx + kBlock, x1); ++x, ++n)
+            px[n] = x + 0.5, py[n] = y + 0.5, at[n] = std::size_t(y) * options.width + x;
+        RaySegment s[kBlock * kBlock];
+        frame.castMany(px, py, n, s, st, &triangles);
+        for (int i = 0; i < n; ++i) img.rgba[at[i]] = s[i].rgba, img.depth[at[i]] = s[i].depth;
       }
     perThread[worker] += st;
   });

@@ -56,6 +56,29 @@ struct Accum {
 // that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
+// A packet: one ray per lane (up to kPacketLanes), sampled in lockstep, lane
+// j taking its samples first[j]..last[j] one step at a time with the same
+// float operations as its own run would (first > last: none). Neighbouring
+// pixels' rays read neighbouring voxels, and each lane composites its own
+// ray, so no lane waits on another's blend.
+constexpr int kPacketLanes = 16;
+struct PacketRays {
+  alignas(64) float ox[kPacketLanes], oy[kPacketLanes], oz[kPacketLanes];
+  alignas(64) float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];
+  alignas(64) float t0[kPacketLanes];
+  alignas(64) int first[kPacketLanes], last[kPacketLanes];
+  float step;
+};
+// Each lane's Accum, as arrays.
+struct PacketAccum {
+  alignas(64) float r[kPacketLanes], g[kPacketLanes], b[kPacketLanes], a[kPacketLanes];
+  alignas(64) float transmittance[kPacketLanes], depth[kPacketLanes], max[kPacketLanes];
+  std::uint64_t samples, skipped;  // taken and passed over, all lanes together
+  unsigned done;          // bit j: lane j's ray needs no more (see RunFn)
+};
+// Samples the packet's rays from their initial state (Accum of a ray with no samples yet).
+using PacketFn = void (*)(const FrameData&, const PacketRays&, PacketAccum&);
+
 // Lighting::at (shading_table.h) for unit normals, in lanes: the same float
 // operations in the same order, so the same numbers. For the shading table,
 // which a moving headlight needs anew for every view.
@@ -72,6 +95,8 @@ using LightFn = void (*)(const LightingData&, const float* x, const float* y, co
 struct Kernels {
   RunFn dvr8, dvr16, shaded8, shaded16, mip8, mip16;
   LightFn light;
+  int packetLanes;  // rays per packet: the vector width
+  PacketFn dvrPacket8, dvrPacket16, shadedPacket8, shadedPacket16, mipPacket8, mipPacket16;
 };
 
 // The kernels of `lanes` lanes (8: AVX2, 16: AVX-512; 0: the widest this

@@ -2,7 +2,7 @@
 // with -mavx2 and no floating-point contraction (see simd_kernels.h).
 #include <immintrin.h>
 
-#include "render/simd_kernels.h"
+#include "render/simd_packet_kernels.h"
 
 namespace vol2::simd {
 namespace {
@@ -49,6 +49,23 @@ struct Avx2 {
   static F negate(F a) { return _mm256_xor_ps(a, set(-0.0f)); }
   static M less(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
   static F select(M m, F a, F b) { return _mm256_blendv_ps(b, a, m); }  // m ? a : b
+  // packets (simd_packet_kernels.h)
+  static I loadi(const int* p) { return _mm256_load_si256(reinterpret_cast<const I*>(p)); }
+  template <int N> static I slli(I a) { return _mm256_slli_epi32(a, N); }
+  static F asFloat(I a) { return _mm256_castsi256_ps(a); }
+  static unsigned equali(I a, I b) { return mask(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))); }
+  static unsigned greater(F a, F b) { return mask(_mm256_cmp_ps(a, b, _CMP_GT_OQ)); }
+  static unsigned notLess(F a, F b) { return mask(_mm256_cmp_ps(a, b, _CMP_NLT_UQ)); }
+  static F div(F a, F b) { return _mm256_div_ps(a, b); }
+  static F min(F a, F b) { return _mm256_min_ps(a, b); }
+  static I choosei(unsigned m, I a, I b) {
+    return _mm256_castps_si256(choose(m, _mm256_castsi256_ps(a), _mm256_castsi256_ps(b)));
+  }
+  static I ceil(F a) { return _mm256_cvtps_epi32(_mm256_ceil_ps(a)); }
+  static F choose(unsigned m, F a, F b) {  // bit j ? a : b
+    const I bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    return select(_mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(seti(int(m)), bit), bit)), a, b);
+  }
 };
 
 constexpr Kernels kAvx2 = kernelsOf<Avx2>();

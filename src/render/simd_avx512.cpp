@@ -3,7 +3,7 @@
 // simd_kernels.h).
 #include <immintrin.h>
 
-#include "render/simd_kernels.h"
+#include "render/simd_packet_kernels.h"
 
 namespace vol2::simd {
 namespace {
@@ -28,7 +28,12 @@ struct Avx512 {
   template <int N> static I srli(I a) { return _mm512_srli_epi32(a, N); }
   static F toFloat(I a) { return _mm512_cvtepi32_ps(a); }
   static I truncate(F a) { return _mm512_cvttps_epi32(a); }
-  template <int Scale> static I gather(const void* base, I at) { return _mm512_i32gather_epi32(at, base, Scale); }
+  // from a zeroed register: the instruction merges into its destination, and
+  // the intrinsic's undefined one may be a register still being written (a
+  // false dependency that chains each gather to an earlier one)
+  template <int Scale> static I gather(const void* base, I at) {
+    return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), __mmask16(0xFFFF), at, base, Scale);
+  }
   static F load(const float* p) { return _mm512_load_ps(p); }
   static void store(float* p, F a) { _mm512_store_ps(p, a); }
   static void storei(int* p, I a) { _mm512_store_si512(p, a); }
@@ -43,6 +48,18 @@ struct Avx512 {
   static F negate(F a) { return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a), seti(int(0x80000000u)))); }
   static M less(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
   static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }  // m ? a : b
+  // packets (simd_packet_kernels.h)
+  static I loadi(const int* p) { return _mm512_load_si512(p); }
+  template <int N> static I slli(I a) { return _mm512_slli_epi32(a, N); }
+  static F asFloat(I a) { return _mm512_castsi512_ps(a); }
+  static unsigned equali(I a, I b) { return _mm512_cmpeq_epi32_mask(a, b); }
+  static unsigned greater(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
+  static unsigned notLess(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_NLT_UQ); }
+  static F div(F a, F b) { return _mm512_div_ps(a, b); }
+  static F min(F a, F b) { return _mm512_min_ps(a, b); }
+  static I choosei(unsigned m, I a, I b) { return _mm512_mask_blend_epi32(__mmask16(m), b, a); }
+  static I ceil(F a) { return _mm512_cvt_roundps_epi32(a, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC); }
+  static F choose(unsigned m, F a, F b) { return _mm512_mask_blend_ps(__mmask16(m), b, a); }  // bit j ? a : b
 };
 
 constexpr Kernels kAvx512 = kernelsOf<Avx512>();

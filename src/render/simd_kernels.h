@@ -31,6 +31,7 @@ struct Lanes {
   typename V::F fx, fy, fz;
   typename V::F value;
   typename V::I cell;  // the macrocell's index (with FrameData::cellActive)
+  typename V::I cellAt[3];  // ... and its coordinates
 };
 
 template <class V>
@@ -61,13 +62,9 @@ inline void gatherCorners(const void* base, const typename V::I (&at)[4], typena
 
 // Lanes past `end` repeat the run's last sample (a position past the run may
 // lie outside the volume).
+// The samples at index-space positions (px, py, pz), one per lane.
 template <class V, bool Wide>
-inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, Lanes<V>& L) {
-  auto index = V::mini(V::addi(V::seti(k), V::iota()), V::seti(end - 1));
-  auto t = V::add(V::set(r.t0), V::mul(V::toFloat(index), V::set(r.step)));
-  auto px = V::add(V::set(r.ox), V::mul(t, V::set(r.dx)));
-  auto py = V::add(V::set(r.oy), V::mul(t, V::set(r.dy)));
-  auto pz = V::add(V::set(r.oz), V::mul(t, V::set(r.dz)));
+inline void sampleAt(const FrameData& F, typename V::F px, typename V::F py, typename V::F pz, Lanes<V>& L) {
   auto ix = V::truncate(px), iy = V::truncate(py), iz = V::truncate(pz);
   const auto one = V::seti(1), seven = V::seti(7);
   auto table = [&](int a, typename V::I i) {  // BrickLayout's offset table of axis a at i
@@ -82,7 +79,7 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
   L.at[2] = V::addi(x0, V::addi(y0, z1)), L.at[3] = V::addi(x0, V::addi(y1, z1));
   if (F.cellActive) {
     auto cellPart = [&](int a, typename V::I i) {
-      auto c = V::mini(V::template srli<3>(i), V::seti(F.cellLast[a]));
+      auto c = L.cellAt[a] = V::mini(V::template srli<3>(i), V::seti(F.cellLast[a]));
       return a == 0 ? c : V::mullo(c, V::seti(F.cellStride[a]));
     };
     L.cell = V::addi(cellPart(0, ix), V::addi(cellPart(1, iy), cellPart(2, iz)));
@@ -95,6 +92,14 @@ inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, La
   typename V::F v[8];
   for (int c = 0; c < 8; ++c) v[c] = V::toFloat(word[c]);
   L.value = trilerp<V>(v, L.fx, L.fy, L.fz);
+}
+
+template <class V, bool Wide>
+inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, Lanes<V>& L) {
+  auto index = V::mini(V::addi(V::seti(k), V::iota()), V::seti(end - 1));
+  auto t = V::add(V::set(r.t0), V::mul(V::toFloat(index), V::set(r.step)));
+  sampleAt<V, Wide>(F, V::add(V::set(r.ox), V::mul(t, V::set(r.dx))), V::add(V::set(r.oy), V::mul(t, V::set(r.dy))),
+                    V::add(V::set(r.oz), V::mul(t, V::set(r.dz))), L);
 }
 
 template <class V>
@@ -127,6 +132,23 @@ inline void blend(__m128& acc, __m128& transmittance, __m128 sample) {
   transmittance = _mm_mul_ps(transmittance, _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(sample, sample, 0xFF)));
 }
 
+// The diffuse and specular light at the lanes' samples: the shading table's
+// entries for the eight corners' normals, interpolated.
+template <class V>
+inline void lightAt(const FrameData& F, const Lanes<V>& L, typename V::F& diffuse, typename V::F& specular) {
+  typename V::I code[8];
+  typename V::F d[8], s[8];
+  gatherCorners<V, true>(F.normals, L.at, code);
+  for (int c = 0; c < 8; ++c) {
+    auto light = V::template gather<4>(F.shading, code[c]);
+    d[c] = V::toFloat(V::andi(light, V::seti(0xFFFF)));
+    s[c] = V::toFloat(V::template srli<16>(light));
+  }
+  const auto scale = V::set(F.shadingScale);
+  diffuse = V::mul(trilerp<V>(d, L.fx, L.fy, L.fz), scale);
+  specular = V::mul(trilerp<V>(s, L.fx, L.fy, L.fz), scale);
+}
+
 // dvr, and with Shaded dvr-shaded: the rgb lit by the shading table's
 // diffuse and specular interpolated at the sample.
 template <class V, bool Wide, bool Shaded>
@@ -154,17 +176,9 @@ int composite(const FrameData& F, const RayData& r, int k, int end, Accum& a, bo
     if (!(mayShowLanes<V>(F, bin) & taken)) continue;
     V::storei(bins, bin);
     if constexpr (Shaded) {
-      typename V::I code[8];
-      typename V::F d[8], s[8];
-      gatherCorners<V, true>(F.normals, L.at, code);
-      for (int c = 0; c < 8; ++c) {
-        auto light = V::template gather<4>(F.shading, code[c]);
-        d[c] = V::toFloat(V::andi(light, V::seti(0xFFFF)));
-        s[c] = V::toFloat(V::template srli<16>(light));
-      }
-      const auto scale = V::set(F.shadingScale);
-      V::store(diffuse, V::mul(trilerp<V>(d, L.fx, L.fy, L.fz), scale));
-      V::store(specular, V::mul(trilerp<V>(s, L.fx, L.fy, L.fz), scale));
+      typename V::F d, s;
+      lightAt<V>(F, L, d, s);
+      V::store(diffuse, d), V::store(specular, s);
     }
     // Every lane up to n is composited, without a branch on its opacity
     // (one on data that arrives this late is mispredicted often and costs
@@ -281,13 +295,6 @@ void light(const LightingData& L, const float* x, const float* y, const float* z
     }
     V::storeu(diffuse + i, d), V::storeu(specular + i, s);
   }
-}
-
-template <class V>
-constexpr Kernels kernelsOf() {
-  return {&composite<V, false, false>, &composite<V, true, false>, &composite<V, false, true>,
-          &composite<V, true, true>,  &mip<V, false>,           &mip<V, true>,
-          &light<V>};
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ struct DvrShadedCore : DvrCore {
   }
 
   static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.shaded16 : k.shaded8; }
+  static simd::PacketFn packetRunOf(const simd::Kernels& k, bool wide) { return wide ? k.shadedPacket16 : k.shadedPacket8; }
 };
 
 VOL2_REGISTER_CORE(DvrShadedCore, "dvr-shaded");

@@ -31,6 +31,7 @@ struct MipCore {
   // (what lies behind an opaque hit, or beyond a clipping plane, is not projected).
   static bool geometry(const PreparedFrame&, State&, const GeometryHit&) { return true; }
   static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.mip16 : k.mip8; }
+  static simd::PacketFn packetRunOf(const simd::Kernels& k, bool wide) { return wide ? k.mipPacket16 : k.mipPacket8; }
   static simd::Accum toAccum(const State& s) { return {{0, 0, 0, 0}, s.depth, s.max, 1}; }
   static void fromAccum(State& s, const simd::Accum& a) { s.max = a.max, s.depth = a.depth; }
 

@@ -1,0 +1,177 @@
+#pragma once
+// The packet kernels of simd.h (PacketFn), over the vector width V as in
+// simd_kernels.h, and the table of every kernel for one instruction set.
+// Lane j is ray j: each iteration takes one sample of every ray still going,
+// so a ray's blend is one lane of a vector operation instead of a chain of
+// scalar ones, and a ray's first sample costs no more than its others (no
+// group to fill, nothing read ahead past its end). The float operations per
+// ray are those of the ray's own loop, in its order: the same image bit for bit.
+#include <bit>
+
+#include "render/simd_kernels.h"
+
+namespace vol2::simd {
+namespace {
+
+// A packet's rays in lanes, and the positions of their current samples.
+template <class V>
+struct PacketWalk {
+  using FV = typename V::F;
+  using IV = typename V::I;
+  FV ox, oy, oz, dx, dy, dz, t0, step;
+  IV k, last;
+  unsigned going;  // lanes whose ray has samples left
+  IV skipped = V::seti(0);
+
+  PacketWalk(const PacketRays& P)
+      : ox(V::load(P.ox)), oy(V::load(P.oy)), oz(V::load(P.oz)), dx(V::load(P.dx)), dy(V::load(P.dy)),
+        dz(V::load(P.dz)), t0(V::load(P.t0)), step(V::set(P.step)), k(V::loadi(P.first)), last(V::loadi(P.last)),
+        going(V::greateri(V::addi(last, V::seti(1)), k)) {}
+  // RayWalk::distance and RayWalk::at of each lane's sample k
+  FV distance() const { return V::add(t0, V::mul(V::toFloat(k), step)); }
+  template <bool Wide>
+  void sample(const FrameData& F, FV t, Lanes<V>& L) const {
+    sampleAt<V, Wide>(F, V::add(ox, V::mul(t, dx)), V::add(oy, V::mul(t, dy)), V::add(oz, V::mul(t, dz)), L);
+  }
+  // On to each lane's next sample; lanes past their last stop. The lanes in
+  // `useless` (their sample's cell cannot contribute) go on at the first
+  // sample at or past the cell's exit instead, less a hundredth of a step:
+  // the samples passed over lie that far inside the cell, beyond any
+  // rounding of their positions (a sample taken inside it adds nothing).
+  void next(unsigned useless, const Lanes<V>& L) {
+    IV after = V::addi(k, V::seti(1));
+    if (useless) {
+      auto exitOf = [&](int a, FV o, FV d) {  // t of the cell's face ahead along axis a
+        const unsigned up = V::greater(d, V::set(0.0f)), still = V::equal(d, V::set(0.0f));
+        const IV face = V::template slli<3>(L.cellAt[a]);  // the cell's low face
+        const FV plane = V::choose(up, V::toFloat(V::addi(face, V::seti(8))), V::toFloat(face));
+        return V::choose(still, V::set(kInf), V::div(V::sub(plane, o), d));
+      };
+      const FV exit = V::min(exitOf(0, ox, dx), V::min(exitOf(1, oy, dy), exitOf(2, oz, dz)));
+      const FV exitK = V::min(V::sub(V::div(V::sub(exit, t0), step), V::set(0.01f)), V::set(float(1 << 30)));
+      const IV leap = V::mini(V::maxi(after, V::ceil(exitK)), V::addi(last, V::seti(1)));
+      skipped = V::addi(skipped, V::choosei(useless, V::subi(leap, after), V::seti(0)));
+      after = V::choosei(useless, leap, after);
+    }
+    going &= V::greateri(V::addi(last, V::seti(1)), after);
+    k = after;
+  }
+  std::uint64_t skippedTotal() const {
+    alignas(64) int n[V::kLanes];
+    V::storei(n, skipped);
+    std::uint64_t sum = 0;
+    for (int j = 0; j < V::kLanes; ++j) sum += std::uint64_t(n[j]);
+    return sum;
+  }
+};
+
+// Lanes whose cell (FrameData::cellActive) cannot contribute, one byte per cell.
+template <class V>
+inline unsigned inactiveLanes(const FrameData& F, const Lanes<V>& L) {
+  return V::equali(V::andi(V::template gather<1>(F.cellActive, L.cell), V::seti(0xFF)), V::seti(0));
+}
+
+// dvr (FrontToBack::add per lane), and with Shaded dvr-shaded.
+// With Skip (FrameData::cellActive), lanes in inactive cells leap to the cell's end.
+template <class V, bool Wide, bool Shaded, bool Skip>
+void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
+  using FV = typename V::F;
+  PacketWalk<V> w(P);
+  const FV one = V::set(1.0f), half = V::set(0.5f), floor = V::set(F.transmittanceFloor), inf = V::set(kInf);
+  FV r = V::set(0.0f), g = r, b = r, a = r, transmittance = one, depth = inf;
+  std::uint64_t samples = 0;
+  unsigned done = 0;
+  Lanes<V> L;
+  for (; w.going; w.next(Skip ? inactiveLanes<V>(F, L) & w.going : 0u, L)) {
+    samples += unsigned(std::popcount(w.going));
+    const FV t = w.distance();
+    w.template sample<Wide>(F, t, L);
+    const auto bin = lutBins<V>(F, L.value);
+    // lanes whose sample cannot show add zero and keep the transmittance: left as they are
+    const unsigned show = mayShowLanes<V>(F, bin) & w.going;
+    if (!show) continue;
+    const auto at = V::template slli<2>(bin);  // a bin's rgba: 4 floats
+    FV er = V::asFloat(V::template gather<4>(F.lut, at)), eg = V::asFloat(V::template gather<4>(F.lut + 1, at));
+    FV eb = V::asFloat(V::template gather<4>(F.lut + 2, at)), ea = V::asFloat(V::template gather<4>(F.lut + 3, at));
+    if constexpr (Shaded) {  // as composite()'s sampleOf
+      FV diffuse, specular;
+      lightAt<V>(F, L, diffuse, specular);
+      const FV m = V::add(V::set(F.ambient), V::mul(V::set(F.diffuse), diffuse));
+      const FV s = V::mul(V::mul(V::set(F.specular), specular), ea);
+      er = V::add(V::mul(er, m), s), eg = V::add(V::mul(eg, m), s), eb = V::add(V::mul(eb, m), s);
+    }
+    r = V::choose(show, V::add(r, V::mul(transmittance, er)), r);
+    g = V::choose(show, V::add(g, V::mul(transmittance, eg)), g);
+    b = V::choose(show, V::add(b, V::mul(transmittance, eb)), b);
+    a = V::choose(show, V::add(a, V::mul(transmittance, ea)), a);
+    transmittance = V::choose(show, V::mul(transmittance, V::sub(one, ea)), transmittance);
+    const unsigned halves = V::lessOrEqual(transmittance, half) & V::equal(depth, inf) & show;
+    depth = V::choose(halves, t, depth);
+    const unsigned stops = V::notGreater(transmittance, floor) & show;
+    done |= stops, w.going &= ~stops;
+  }
+  V::store(out.r, r), V::store(out.g, g), V::store(out.b, b), V::store(out.a, a);
+  V::store(out.transmittance, transmittance), V::store(out.depth, depth);
+  out.samples = samples, out.skipped = w.skippedTotal(), out.done = done;
+}
+
+// mip (MipCore::sample per lane): the maximum and where it first occurs; a
+// ray stops once its maximum reaches the top of the range.
+// With Skip (FrameData::cellHi), lanes in cells that cannot raise their
+// maximum leap to the cell's end.
+template <class V, bool Wide, bool Skip>
+void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
+  using FV = typename V::F;
+  PacketWalk<V> w(P);
+  const FV top = V::set(F.maxCode);
+  FV max = V::set(-1.0f), depth = V::set(kInf);
+  std::uint64_t samples = 0;
+  unsigned done = 0;
+  Lanes<V> L;
+  auto below = [&] {  // lanes whose cell's highest code is no more than their maximum
+    const auto hi = V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF));
+    return V::notGreater(V::toFloat(hi), max) & w.going;
+  };
+  for (; w.going; w.next(Skip ? below() : 0u, L)) {
+    samples += unsigned(std::popcount(w.going));
+    const FV t = w.distance();
+    w.template sample<Wide>(F, t, L);
+    const unsigned raise = V::greater(L.value, max) & w.going;
+    max = V::choose(raise, L.value, max), depth = V::choose(raise, t, depth);
+    const unsigned stops = V::notLess(max, top) & w.going;
+    done |= stops, w.going &= ~stops;
+  }
+  V::store(out.max, max), V::store(out.depth, depth);
+  out.samples = samples, out.skipped = w.skippedTotal(), out.done = done;
+}
+
+// The packet kernels as PacketFn: skipping where the frame judges cells.
+template <class V, bool Wide, bool Shaded>
+void compositePacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
+  F.cellActive ? compositePacket<V, Wide, Shaded, true>(F, P, out) : compositePacket<V, Wide, Shaded, false>(F, P, out);
+}
+template <class V, bool Wide>
+void mipPacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
+  F.cellActive ? mipPacket<V, Wide, true>(F, P, out) : mipPacket<V, Wide, false>(F, P, out);
+}
+
+template <class V>
+constexpr Kernels kernelsOf() {
+  return {&composite<V, false, false>,
+          &composite<V, true, false>,
+          &composite<V, false, true>,
+          &composite<V, true, true>,
+          &mip<V, false>,
+          &mip<V, true>,
+          &light<V>,
+          V::kLanes,
+          &compositePacketOf<V, false, false>,
+          &compositePacketOf<V, true, false>,
+          &compositePacketOf<V, false, true>,
+          &compositePacketOf<V, true, true>,
+          &mipPacketOf<V, false>,
+          &mipPacketOf<V, true>};
+}
+
+}  // namespace
+}  // namespace vol2::simd
