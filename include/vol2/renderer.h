@@ -117,6 +117,12 @@ class Frame {
   // rectangle that tests only them (paper §5: per screen region).
   std::vector<std::uint32_t> trianglesIn(double x0, double y0, double x1, double y1) const;
   RaySegment cast(double x, double y, RenderStats& stats, const std::vector<std::uint32_t>& triangles) const;
+  // The rays through image points (x[i], y[i]), i < n, into out[i]: the
+  // segments cast() gives one by one. Where the mode has packet kernels,
+  // points that follow each other are cast together, one ray per vector
+  // lane: neighbouring points (blocks of 4x4 pixels) are quickest.
+  void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
+                const std::vector<std::uint32_t>& triangles) const;
   const RenderOptions& options() const;
   const Camera& camera() const;
   Compositing compositing() const;  // of this frame's mode

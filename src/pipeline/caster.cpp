@@ -95,32 +95,76 @@ class Caster {
   // Every sample of the unit this frame casts, as this slab's segments to
   // the compositors of the bands it covers; returns how many.
   std::uint64_t castSegments(int unit, const SampleRect& rect, RenderStats& stats) {
-    const double s = grid_.spacing;
     std::uint64_t rays = 0;
     for (int band = 0; band < map_.compositors; ++band) {
       SampleRect part = rect.intersect(bandRect(grid_, band, map_.compositors));
       if (part.empty()) continue;
-      msg::Segments m{spec_.frame, unit, slab_, part, {}};
-      m.segments.reserve(std::size_t(part.count()));
-      for (int y = part.y0; y < part.y1; ++y)
-        for (int x = part.x0; x < part.x1; ++x)
-          if (castsSample(spec_, x, y))
-            m.segments.push_back(frame_ ? castRay(x * s + 0.5, y * s + 0.5, stats) : RaySegment{});
+      msg::Segments m{spec_.frame, unit, slab_, part, castPart(part, stats)};
       rays += m.segments.size();
       if (!m.segments.empty()) t_.send(node_, map_.compositor(band), wire::encode(m));
     }
     return rays;
   }
 
+  // The samples of `part` this frame casts, in row-major order (as a
+  // Segments message holds them), cast a block of 4x4 positions at a time.
+  std::vector<RaySegment> castPart(const SampleRect& part, RenderStats& stats) const {
+    const int width = part.x1 - part.x0;
+    std::vector<int> slot(std::size_t(part.count()), -1);  // where each position's segment goes
+    int count = 0;
+    for (int y = part.y0; y < part.y1; ++y)
+      for (int x = part.x0; x < part.x1; ++x)
+        if (castsSample(spec_, x, y)) slot[std::size_t(y - part.y0) * width + (x - part.x0)] = count++;
+    std::vector<RaySegment> out(static_cast<std::size_t>(count));
+    if (!frame_) return out;
+    constexpr int kBlock = 4;
+    const double s = grid_.spacing;
+    for (int by = part.y0; by < part.y1; by += kBlock)
+      for (int bx = part.x0; bx < part.x1; bx += kBlock) {
+        double px[kBlock * kBlock], py[kBlock * kBlock];
+        int to[kBlock * kBlock], n = 0;
+        for (int y = by; y < std::min(by + kBlock, part.y1); ++y)
+          for (int x = bx; x < std::min(bx + kBlock, part.x1); ++x)
+            if (int i = slot[std::size_t(y - part.y0) * width + (x - part.x0)]; i >= 0)
+              px[n] = x * s + 0.5, py[n] = y * s + 0.5, to[n++] = i;
+        RaySegment segment[kBlock * kBlock];
+        frame_->castMany(px, py, n, segment, stats, unitTriangles_);
+        for (int i = 0; i < n; ++i) out[std::size_t(to[i])] = segment[i];
+      }
+    return out;
+  }
+
+  // Positions of the unit's square (indices into its (side+1)^2 grid, as
+  // SquareRefinement lists them: row by row), cast a packet's worth at a time.
+  template <class Positions>
+  std::vector<RaySegment> castSquarePositions(const SampleRect& rect, const Positions& positions,
+                                              RenderStats& stats) const {
+    constexpr int kGroup = 16;
+    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;
+    std::vector<RaySegment> out(positions.size());
+    double px[kGroup], py[kGroup];
+    for (std::size_t i = 0; i < positions.size(); i += kGroup) {
+      const int n = int(std::min<std::size_t>(kGroup, positions.size() - i));
+      for (int j = 0; j < n; ++j) {
+        const int p = positions[i + std::size_t(j)];
+        px[j] = (rect.x0 + p % row) * double(s) + 0.5, py[j] = (rect.y0 + p / row) * double(s) + 0.5;
+      }
+      frame_->castMany(px, py, n, &out[i], stats, unitTriangles_);
+    }
+    return out;
+  }
+
   // The square with its replicated far edges (shared with the neighbours, so
   // no seams), sampled coarsely and refined where samples differ.
   AdaptiveSquare sampleAdaptively(const SampleRect& rect, RenderStats& stats) {
-    const int s = grid_.spacing;
-    const SquareSampling q = squareSampling(spec_);
-    auto castAt = [&](int x, int y) {
-      return sampleOf(castRay((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats));
-    };
-    return sampleSquare(q.side, q.coarse, q.mode, q.threshold, q.surfaces, castAt);
+    SquareRefinement r = squareSampling(spec_).start();
+    std::vector<SquareSample> samples;
+    while (!r.complete()) {
+      samples.clear();
+      for (const RaySegment& segment : castSquarePositions(rect, r.wanted(), stats)) samples.push_back(sampleOf(segment));
+      r.supply(samples);
+    }
+    return std::move(r).result();
   }
   // The square's first round (its coarse lattice) goes to the square's
   // refiner; the master hears of it as of any unit, so that it hands out the
@@ -141,13 +185,8 @@ class Caster {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     enterUnit(rect);
-    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
     RenderStats stats;
-    msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
-    out.segments.reserve(positions.size());
-    for (int i : positions)
-      out.segments.push_back(castRay((rect.x0 + i % row) * double(s) + 0.5, (rect.y0 + i / row) * double(s) + 0.5,
-                                     stats));
+    msg::SquareRound out{spec_.frame, unit, slab_, round, castSquarePositions(rect, positions, stats), {}};
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     out.cost = {std::chrono::duration<double>(Clock::now() - t0).count(), out.segments.size(), stats.samples,
                 stats.samplesSkipped, stats.raysTerminatedEarly};
@@ -162,7 +201,6 @@ class Caster {
     const double s = grid_.spacing;  // adaptive squares also cast their far edge: one more sample
     unitTriangles_ = frame_->trianglesIn(rect.x0 * s, rect.y0 * s, (rect.x1 + 1) * s, (rect.y1 + 1) * s);
   }
-  RaySegment castRay(double x, double y, RenderStats& stats) const { return frame_->cast(x, y, stats, unitTriangles_); }
 
   Transport& t_;
   NodeMap map_;

@@ -44,6 +44,10 @@ RaySegment Frame::cast(double x, double y, RenderStats& stats) const { return p_
 RaySegment Frame::cast(double x, double y, RenderStats& stats, const std::vector<std::uint32_t>& triangles) const {
   return p_->cast(x, y, stats, &triangles);
 }
+void Frame::castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
+                     const std::vector<std::uint32_t>& triangles) const {
+  p_->castMany(x, y, n, out, stats, &triangles);
+}
 std::vector<std::uint32_t> Frame::trianglesIn(double x0, double y0, double x1, double y1) const {
   return p_->geometry ? p_->geometry->trianglesIn(x0, y0, x1, y1) : std::vector<std::uint32_t>{};
 }

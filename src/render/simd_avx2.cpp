@@ -62,6 +62,11 @@ struct Avx2 {
     return _mm256_castps_si256(choose(m, _mm256_castsi256_ps(a), _mm256_castsi256_ps(b)));
   }
   static I ceil(F a) { return _mm256_cvtps_epi32(_mm256_ceil_ps(a)); }
+  template <int Scale> static I gatherIn(unsigned m, const void* base, I at) {  // lanes not in m: 0
+    const I bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    const I in = _mm256_cmpeq_epi32(_mm256_and_si256(seti(int(m)), bit), bit);
+    return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), static_cast<const int*>(base), at, in, Scale);
+  }
   static F choose(unsigned m, F a, F b) {  // bit j ? a : b
     const I bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
     return select(_mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(seti(int(m)), bit), bit)), a, b);

@@ -59,6 +59,9 @@ struct Avx512 {
   static F min(F a, F b) { return _mm512_min_ps(a, b); }
   static I choosei(unsigned m, I a, I b) { return _mm512_mask_blend_epi32(__mmask16(m), b, a); }
   static I ceil(F a) { return _mm512_cvt_roundps_epi32(a, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC); }
+  template <int Scale> static I gatherIn(unsigned m, const void* base, I at) {  // lanes not in m: 0
+    return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), __mmask16(m), at, base, Scale);
+  }
   static F choose(unsigned m, F a, F b) { return _mm512_mask_blend_ps(__mmask16(m), b, a); }  // bit j ? a : b
 };
 

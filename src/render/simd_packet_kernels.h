@@ -90,9 +90,11 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
     // lanes whose sample cannot show add zero and keep the transmittance: left as they are
     const unsigned show = mayShowLanes<V>(F, bin) & w.going;
     if (!show) continue;
-    const auto at = V::template slli<2>(bin);  // a bin's rgba: 4 floats
-    FV er = V::asFloat(V::template gather<4>(F.lut, at)), eg = V::asFloat(V::template gather<4>(F.lut + 1, at));
-    FV eb = V::asFloat(V::template gather<4>(F.lut + 2, at)), ea = V::asFloat(V::template gather<4>(F.lut + 3, at));
+    // a bin's rgba: 4 floats, read for the lanes that show alone (a lane past
+    // its ray's end may sample far outside the volume: its bin is no bin)
+    const auto at = V::template slli<2>(bin);
+    auto entry = [&](int c) { return V::asFloat(V::template gatherIn<4>(show, F.lut + c, at)); };
+    FV er = entry(0), eg = entry(1), eb = entry(2), ea = entry(3);
     if constexpr (Shaded) {  // as composite()'s sampleOf
       FV diffuse, specular;
       lightAt<V>(F, L, diffuse, specular);
