@@ -62,10 +62,20 @@ struct Avx2 {
     return _mm256_castps_si256(choose(m, _mm256_castsi256_ps(a), _mm256_castsi256_ps(b)));
   }
   static I ceil(F a) { return _mm256_cvtps_epi32(_mm256_ceil_ps(a)); }
-  template <int Scale> static I gatherIn(unsigned m, const void* base, I at) {  // lanes not in m: 0
-    const I bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-    const I in = _mm256_cmpeq_epi32(_mm256_and_si256(seti(int(m)), bit), bit);
-    return _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), static_cast<const int*>(base), at, in, Scale);
+  // The four floats at table + at[j] for each lane j, as four vectors
+  // (column c: the floats table[at[j] + c]): eight loads, placed so that a
+  // 4x4 transpose in each 128-bit half finishes it.
+  static void rows4(const float* table, I at, F (&column)[4]) {
+    alignas(32) int i[8];
+    _mm256_store_si256(reinterpret_cast<I*>(i), at);
+    F row[4];  // row[r]: lanes r and 4 + r, a half each
+    for (int r = 0; r < 4; ++r)
+      row[r] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(table + i[r])), _mm_loadu_ps(table + i[4 + r]), 1);
+    const F t0 = _mm256_unpacklo_ps(row[0], row[1]), t1 = _mm256_unpackhi_ps(row[0], row[1]);
+    const F t2 = _mm256_unpacklo_ps(row[2], row[3]), t3 = _mm256_unpackhi_ps(row[2], row[3]);
+    auto lo = [](F a, F b) { return _mm256_castpd_ps(_mm256_unpacklo_pd(_mm256_castps_pd(a), _mm256_castps_pd(b))); };
+    auto hi = [](F a, F b) { return _mm256_castpd_ps(_mm256_unpackhi_pd(_mm256_castps_pd(a), _mm256_castps_pd(b))); };
+    column[0] = lo(t0, t2), column[1] = hi(t0, t2), column[2] = lo(t1, t3), column[3] = hi(t1, t3);
   }
   static F choose(unsigned m, F a, F b) {  // bit j ? a : b
     const I bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);

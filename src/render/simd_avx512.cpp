@@ -59,8 +59,24 @@ struct Avx512 {
   static F min(F a, F b) { return _mm512_min_ps(a, b); }
   static I choosei(unsigned m, I a, I b) { return _mm512_mask_blend_epi32(__mmask16(m), b, a); }
   static I ceil(F a) { return _mm512_cvt_roundps_epi32(a, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC); }
-  template <int Scale> static I gatherIn(unsigned m, const void* base, I at) {  // lanes not in m: 0
-    return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), __mmask16(m), at, base, Scale);
+  // The four floats at table + at[j] for each lane j, as four vectors
+  // (column c: the floats table[at[j] + c]): sixteen loads, placed so that a
+  // 4x4 transpose in each 128-bit block finishes it.
+  static void rows4(const float* table, I at, F (&column)[4]) {
+    alignas(64) int i[16];
+    _mm512_store_si512(i, at);
+    F row[4];  // row[r]: lanes r, 4 + r, 8 + r, 12 + r, a block each
+    for (int r = 0; r < 4; ++r) {
+      F v = _mm512_castps128_ps512(_mm_loadu_ps(table + i[r]));
+      v = _mm512_insertf32x4(v, _mm_loadu_ps(table + i[4 + r]), 1);
+      v = _mm512_insertf32x4(v, _mm_loadu_ps(table + i[8 + r]), 2);
+      row[r] = _mm512_insertf32x4(v, _mm_loadu_ps(table + i[12 + r]), 3);
+    }
+    const F t0 = _mm512_unpacklo_ps(row[0], row[1]), t1 = _mm512_unpackhi_ps(row[0], row[1]);
+    const F t2 = _mm512_unpacklo_ps(row[2], row[3]), t3 = _mm512_unpackhi_ps(row[2], row[3]);
+    auto lo = [](F a, F b) { return _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(a), _mm512_castps_pd(b))); };
+    auto hi = [](F a, F b) { return _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(a), _mm512_castps_pd(b))); };
+    column[0] = lo(t0, t2), column[1] = hi(t0, t2), column[2] = lo(t1, t3), column[3] = hi(t1, t3);
   }
   static F choose(unsigned m, F a, F b) { return _mm512_mask_blend_ps(__mmask16(m), b, a); }  // bit j ? a : b
 };

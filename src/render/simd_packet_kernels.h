@@ -90,11 +90,12 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
     // lanes whose sample cannot show add zero and keep the transmittance: left as they are
     const unsigned show = mayShowLanes<V>(F, bin) & w.going;
     if (!show) continue;
-    // a bin's rgba: 4 floats, read for the lanes that show alone (a lane past
-    // its ray's end may sample far outside the volume: its bin is no bin)
-    const auto at = V::template slli<2>(bin);
-    auto entry = [&](int c) { return V::asFloat(V::template gatherIn<4>(show, F.lut + c, at)); };
-    FV er = entry(0), eg = entry(1), eb = entry(2), ea = entry(3);
+    // each lane's rgba (4 floats) read at once and turned into four vectors,
+    // cheaper than four gathers; bin 0 for the lanes that do not show (a lane
+    // past its ray's end may sample far outside the volume: its bin is no bin)
+    FV e[4];
+    V::rows4(F.lut, V::choosei(show, V::template slli<2>(bin), V::seti(0)), e);
+    FV er = e[0], eg = e[1], eb = e[2], ea = e[3];
     if constexpr (Shaded) {  // as composite()'s sampleOf
       FV diffuse, specular;
       lightAt<V>(F, L, diffuse, specular);
