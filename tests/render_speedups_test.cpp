@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <random>
 
 #include "analytic_volumes.h"
 #include "reference_integrator.h"
@@ -288,6 +289,53 @@ TEST(Simd, KernelsHandRaysBackToTheWalkAcrossEmptySpace) {
     // a kernel that kept the ray would sample the whole gap (nothing passed
     // over); handing it back costs at most a group or two at each end of the gap
     EXPECT_GT(double(run.stats.samplesSkipped), 0.85 * double(walked.stats.samplesSkipped)) << lanes << " lanes";
+  }
+}
+
+// --- Rays as packets ---------------------------------------------------------
+
+bool sameSegment(const RaySegment& a, const RaySegment& b) {
+  auto same = [](float x, float y) { return x == y || (std::isinf(x) && std::isinf(y) && (x > 0) == (y > 0)); };
+  return a.rgba == b.rgba && same(a.depth, b.depth) && same(a.start, b.start) && a.value == b.value &&
+         a.surfaces == b.surfaces;
+}
+
+// Packets of any size (a lane per ray, the lanes past n empty) give each ray
+// the segment it gets cast alone, bit for bit, whatever the rays: scattered
+// over and beyond the image (rays that miss the volume, rays that end at
+// once, long ones beside short ones), across empty space and a slab, 8- and
+// 16-bit codes.
+TEST(Packets, SameSegmentsAsOneRayAtATime) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> anywhere(-20.0, 116.0);  // the 96-pixel image and beyond
+  for (int lanes : {8, 16}) {
+    if (!simd::kernels(lanes)) continue;
+    for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
+      for (int which = 0; which < 3; ++which) {
+        Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
+        Slab slab;
+        if (which == 2) slab.axis = 2, slab.begin = 11, slab.end = 25;
+        Renderer r(v, slab);
+        auto [lo, hi] = v.storedRange();
+        for (const char* mode : {"dvr", "dvr-shaded", "mip"}) {
+          RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
+          o.stepVoxels = 0.6;
+          o.simdLanes = lanes;
+          const Frame frame = r.prepare(Camera::fit(v, 35, 20), o);
+          std::size_t differing = 0, checked = 0;
+          RenderStats stats;
+          for (int n = 1; n <= 16; ++n) {
+            double x[16], y[16];
+            RaySegment together[16];
+            for (int i = 0; i < n; ++i) x[i] = anywhere(random), y[i] = anywhere(random);
+            frame.castMany(x, y, n, together, stats, {});
+            for (int i = 0; i < n; ++i, ++checked) differing += !sameSegment(together[i], frame.cast(x[i], y[i], stats));
+          }
+          EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " of " << checked;
+          EXPECT_GT(stats.samples, 0u);
+        }
+      }
   }
 }
 

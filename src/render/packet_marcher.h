@@ -22,8 +22,10 @@ void marchPacket(const PreparedFrame& f, const double* x, const double* y, int n
     P.ox[j] = P.oy[j] = P.oz[j] = P.dx[j] = P.dy[j] = P.dz[j] = P.t0[j] = 0;
     P.first[j] = 0, P.last[j] = -1;
   }
+  RayWalk walks[simd::kPacketLanes];
+  f.walks(x, y, n, walks);
   for (int j = 0; j < n; ++j) {
-    const RayWalk w = f.walk(x[j], y[j]);
+    const RayWalk& w = walks[j];
     int k = w.first, last = w.last;
     start[j] = k <= last ? w.distance(k) : std::numeric_limits<float>::infinity();
     if (f.options.emptySpaceSkipping && k <= last) {

@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 
+#include <emmintrin.h>
+
 #include "render/core_function.h"
 #include "render/trilinear.h"
 #include "vol2/error.h"
@@ -241,12 +243,36 @@ static double nextUp(double t) {
 RayWalk PreparedFrame::walk(double x, double y) const {
   const IndexRays& r = indexRays_;
   const double u = r.u0 + x * r.du, v = r.v0 + y * r.dv;
-  return walk(r.eye, (r.forward + u * r.right + v * r.up) * (1.0 / std::sqrt(1.0 + u * u + v * v)));
+  const glm::dvec3 d = (r.forward + u * r.right + v * r.up) * (1.0 / std::sqrt(1.0 + u * u + v * v));
+  return walk(r.eye, d, 1.0 / d);
 }
 
-RayWalk PreparedFrame::walk(const glm::dvec3& o, const glm::dvec3& d) const {
+void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out) const {
+  // walk(x, y)'s square roots and divides, the longest steps of a walk, for
+  // two rays at once (the same operations in the same order: the same numbers)
+  const IndexRays& r = indexRays_;
+  for (int i = 0; i < n; i += 2) {
+    const int j = std::min(i + 1, n - 1);  // the second ray, or the first again
+    const __m128d u = _mm_add_pd(_mm_set1_pd(r.u0), _mm_mul_pd(_mm_setr_pd(x[i], x[j]), _mm_set1_pd(r.du)));
+    const __m128d v = _mm_add_pd(_mm_set1_pd(r.v0), _mm_mul_pd(_mm_setr_pd(y[i], y[j]), _mm_set1_pd(r.dv)));
+    const __m128d one = _mm_set1_pd(1.0);
+    const __m128d s = _mm_div_pd(one, _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(one, _mm_mul_pd(u, u)), _mm_mul_pd(v, v))));
+    alignas(16) double d[3][2], inv[3][2];
+    for (int a = 0; a < 3; ++a) {
+      const __m128d along = _mm_add_pd(_mm_add_pd(_mm_set1_pd(r.forward[a]), _mm_mul_pd(u, _mm_set1_pd(r.right[a]))),
+                                       _mm_mul_pd(v, _mm_set1_pd(r.up[a])));
+      const __m128d da = _mm_mul_pd(along, s);
+      _mm_store_pd(d[a], da);
+      _mm_store_pd(inv[a], _mm_div_pd(one, da));
+    }
+    for (int k = 0; k < std::min(2, n - i); ++k)
+      out[i + k] = walk(r.eye, {d[0][k], d[1][k], d[2][k]}, {inv[0][k], inv[1][k], inv[2][k]});
+  }
+}
+
+RayWalk PreparedFrame::walk(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& inv) const {
+  // inv = 1 / d: one divide per axis for every clip below
   RayWalk w{glm::vec3(o), glm::vec3(d), step, invStep_, 0, 0, -1, false, nullptr};
-  const glm::dvec3 inv = 1.0 / d;  // one divide per axis for every clip below
   // clip against the box of voxel centres [0, dims-1]
   const glm::ivec3 dims = field.layout().dims;
   double t0, t1;

@@ -45,6 +45,8 @@ class PreparedFrame {
   // The ray through image point (x, y) (as pixelRays.ray) in index space,
   // clipped to the volume and the slab.
   RayWalk walk(double x, double y) const;
+  // walk(x[i], y[i]) for i < n, into out[i]: the same walks, quicker together
+  void walks(const double* x, const double* y, int n, RayWalk* out) const;
   // The ray through image point (x, y); with geometry, it tests `triangles`
   // (indices, see FrameGeometry::trianglesIn) or all when null.
   RaySegment cast(double x, double y, RenderStats& stats,
@@ -59,14 +61,16 @@ class PreparedFrame {
   }
 
   // The rays through image points (x[i], y[i]), i < n, into out[i]: as cast()
-  // one by one, or as packets of rays whose pixels lie close together.
+  // one by one, or as packets of rays whose pixels lie close together. A
+  // packet costs the same however few of its lanes are rays: fewer than half
+  // are cast one by one (the vector kernel then takes a ray's samples a group at a time).
   void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
                 const std::vector<std::uint32_t>* triangles = nullptr) const {
-    if (!packetCast) {
-      for (int i = 0; i < n; ++i) out[i] = cast(x[i], y[i], stats, triangles);
-      return;
-    }
-    for (int i = 0; i < n; i += packetLanes) packetCast(*this, x + i, y + i, std::min(packetLanes, n - i), out + i, stats);
+    int i = 0;
+    if (packetCast)
+      for (; n - i >= (packetLanes + 1) / 2; i += packetLanes)
+        packetCast(*this, x + i, y + i, std::min(packetLanes, n - i), out + i, stats);
+    for (; i < n; ++i) out[i] = cast(x[i], y[i], stats, triangles);
   }
 
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
@@ -116,7 +120,8 @@ class PreparedFrame {
   void markActiveCells(TransferTables& t, const CoreEntry& core) const;
   void prepareLighting(bool shaded);  // the lights, and for shaded modes the shading table
   void chooseSimd(const CoreEntry& core);
-  RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction) const;  // index space
+  // index space; inverse = 1 / direction
+  RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction, const glm::dvec3& inverse) const;
   // pixelRays in index space, so that a ray costs no matrix product: the
   // eye, and the direction through (x, y) as forward + u right + v up with
   // u = u0 + x du, v = v0 + y dv (world length sqrt(1 + u^2 + v^2)).
