@@ -339,5 +339,38 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
   }
 }
 
+// Small spheres scattered through a large empty box, so that the rays cross
+// empty blocks of every size between them: packets leaping over the blocks
+// give the image of every sample taken, bit for bit, and take far fewer.
+TEST(Packets, LeapOverEmptyBlocksAndMissNothing) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> inBox(-40.0, 40.0), radius(1.5, 6.0);
+  std::vector<glm::dvec4> spheres(40);
+  for (auto& s : spheres) s = {inBox(random), inBox(random), inBox(random), radius(random)};
+  Volume v = test::sampleFunction({96, 96, 96}, VoxelType::UInt8, [&](glm::dvec3 p) {
+    double value = 0;
+    for (const auto& s : spheres) value = std::max(value, 255.0 * std::clamp(1.0 - glm::length(p - glm::dvec3(s)) / s.w, 0.0, 1.0));
+    return value;
+  });
+  Renderer r(v);
+  for (int lanes : {8, 16}) {
+    if (!simd::kernels(lanes)) continue;
+    for (const char* mode : {"dvr", "dvr-shaded", "mip"})
+      for (double azimuth : {0.0, 37.0}) {
+        RenderOptions o = optionsFor(mode, 0, 255);
+        o.simdLanes = lanes;
+        const Camera cam = Camera::fit(v, azimuth, 25);
+        o.emptySpaceSkipping = false;
+        const Rendered all = render(r, cam, o);
+        o.emptySpaceSkipping = true;
+        const Rendered leapt = render(r, cam, o);
+        EXPECT_EQ(leapt.img.rgba, all.img.rgba) << lanes << " lanes, " << mode << " azimuth " << azimuth;
+        EXPECT_EQ(maxDepthDifference(leapt.img, all.img), 0.0) << lanes << " lanes, " << mode;
+        EXPECT_LT(3 * leapt.stats.samples, all.stats.samples) << lanes << " lanes, " << mode;
+      }
+  }
+}
+
 }  // namespace
 }  // namespace vol2

@@ -7,6 +7,7 @@
 #include <emmintrin.h>
 
 #include "render/core_function.h"
+#include "render/empty_distance.h"
 #include "render/trilinear.h"
 #include "vol2/error.h"
 
@@ -85,6 +86,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   if (options.emptySpaceSkipping) {
     const Macrocells& c = field.cells();
     simdFrame.cellActive = tables_->cellActive.data();
+    simdFrame.cellEmpty = tables_->cellEmpty.data();
     simdFrame.cellHi = c.hi.data();
     for (int a = 0; a < 3; ++a) simdFrame.cellLast[a] = c.cells[a] - 1;
     simdFrame.cellStride[0] = 1, simdFrame.cellStride[1] = c.cells.x, simdFrame.cellStride[2] = c.cells.x * c.cells.y;
@@ -178,7 +180,7 @@ glm::vec2 PreparedFrame::shadeFromGradient(glm::vec3 p, RenderStats& stats) cons
 
 void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) const {
   const Macrocells& c = field.cells();
-  t.cellActive.assign(c.lo.size() + simd::kGatherPad, 0);  // padded for the packet kernels' 4-byte gathers
+  t.cellActive.resize(c.lo.size());
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
   std::size_t i = 0;  // cells in index order: x fastest
   for (int z = 0; z < c.cells.z; ++z)
@@ -188,6 +190,7 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
         t.cellActive[i] = on ? 1 : 0;
         if (on) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
       }
+  t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
   t.activeBoxClips = lo != glm::ivec3(0) || hi != c.cells - 1;
   // a cell's samples lie in [8c, 8c+8) along each axis
   t.activeLo = glm::vec3(lo * Macrocells::kCell) - 1.0f;

@@ -30,6 +30,7 @@ struct FrameData {
   // then judge no cells. A sample lies in cell
   // min(floor(p) / 8, cellLast) per axis, at index sum of cell * cellStride.
   const std::uint8_t* cellActive;
+  const std::uint8_t* cellEmpty;  // the cells' emptyDistance (empty_distance.h), padded like codes
   const std::uint16_t* cellHi;  // the cells' highest codes (mip: a cell below the maximum cannot raise it)
   int cellLast[3], cellStride[3];
 };

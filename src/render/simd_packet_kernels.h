@@ -34,17 +34,19 @@ struct PacketWalk {
     sampleAt<V, Wide>(F, V::add(ox, V::mul(t, dx)), V::add(oy, V::mul(t, dy)), V::add(oz, V::mul(t, dz)), L);
   }
   // On to each lane's next sample; lanes past their last stop. The lanes in
-  // `useless` (their sample's cell cannot contribute) go on at the first
-  // sample at or past the cell's exit instead, less a hundredth of a step:
-  // the samples passed over lie that far inside the cell, beyond any
-  // rounding of their positions (a sample taken inside it adds nothing).
-  void next(unsigned useless, const Lanes<V>& L) {
+  // `useless` (their sample's cell cannot contribute, nor any cell less than
+  // `reach` cells from it) go on at the first sample at or past the exit of
+  // that block of cells instead, less a hundredth of a step: the samples
+  // passed over lie that far inside it, beyond any rounding of their
+  // positions (a sample taken inside it adds nothing).
+  void next(unsigned useless, const Lanes<V>& L, IV reach) {
     IV after = V::addi(k, V::seti(1));
     if (useless) {
-      auto exitOf = [&](int a, FV o, FV d) {  // t of the cell's face ahead along axis a
+      auto exitOf = [&](int a, FV o, FV d) {  // t of the block's face ahead along axis a
         const unsigned up = V::greater(d, V::set(0.0f)), still = V::equal(d, V::set(0.0f));
-        const IV face = V::template slli<3>(L.cellAt[a]);  // the cell's low face
-        const FV plane = V::choose(up, V::toFloat(V::addi(face, V::seti(8))), V::toFloat(face));
+        const IV high = V::template slli<3>(V::addi(L.cellAt[a], reach));                    // cell + reach
+        const IV low = V::template slli<3>(V::addi(V::subi(L.cellAt[a], reach), V::seti(1)));  // cell - reach + 1
+        const FV plane = V::choose(up, V::toFloat(high), V::toFloat(low));
         return V::choose(still, V::set(kInf), V::div(V::sub(plane, o), d));
       };
       const FV exit = V::min(exitOf(0, ox, dx), V::min(exitOf(1, oy, dy), exitOf(2, oz, dz)));
@@ -65,14 +67,14 @@ struct PacketWalk {
   }
 };
 
-// Lanes whose cell (FrameData::cellActive) cannot contribute, one byte per cell.
+// Each lane's cell's distance to the nearest active one (FrameData::cellEmpty; 0: active).
 template <class V>
-inline unsigned inactiveLanes(const FrameData& F, const Lanes<V>& L) {
-  return V::equali(V::andi(V::template gather<1>(F.cellActive, L.cell), V::seti(0xFF)), V::seti(0));
+inline typename V::I emptyDistance(const FrameData& F, const Lanes<V>& L) {
+  return V::andi(V::template gather<1>(F.cellEmpty, L.cell), V::seti(0xFF));
 }
 
 // dvr (FrontToBack::add per lane), and with Shaded dvr-shaded.
-// With Skip (FrameData::cellActive), lanes in inactive cells leap to the cell's end.
+// With Skip (FrameData::cellEmpty), lanes in inactive cells leap over the empty block around them.
 template <class V, bool Wide, bool Shaded, bool Skip>
 void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
@@ -82,7 +84,12 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
   std::uint64_t samples = 0;
   unsigned done = 0;
   Lanes<V> L;
-  for (; w.going; w.next(Skip ? inactiveLanes<V>(F, L) & w.going : 0u, L)) {
+  auto next = [&] {  // the going lanes in inactive cells leap over the empty blocks around them
+    if constexpr (!Skip) return w.next(0, L, V::seti(0));
+    const auto reach = emptyDistance<V>(F, L);
+    w.next(~V::equali(reach, V::seti(0)) & w.going, L, reach);
+  };
+  for (; w.going; next()) {
     samples += unsigned(std::popcount(w.going));
     const FV t = w.distance();
     w.template sample<Wide>(F, t, L);
@@ -135,7 +142,7 @@ void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
     const auto hi = V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF));
     return V::notGreater(V::toFloat(hi), max) & w.going;
   };
-  for (; w.going; w.next(Skip ? below() : 0u, L)) {
+  for (; w.going; w.next(Skip ? below() : 0u, L, V::seti(1))) {
     samples += unsigned(std::popcount(w.going));
     const FV t = w.distance();
     w.template sample<Wide>(F, t, L);
