@@ -134,37 +134,17 @@ class Caster {
     return out;
   }
 
-  // Positions of the unit's square (indices into its (side+1)^2 grid, as
-  // SquareRefinement lists them: row by row), cast a packet's worth at a time.
-  template <class Positions>
-  std::vector<RaySegment> castSquarePositions(const SampleRect& rect, const Positions& positions,
-                                              RenderStats& stats) const {
-    constexpr int kGroup = 16;
-    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;
-    std::vector<RaySegment> out(positions.size());
-    double px[kGroup], py[kGroup];
-    for (std::size_t i = 0; i < positions.size(); i += kGroup) {
-      const int n = int(std::min<std::size_t>(kGroup, positions.size() - i));
-      for (int j = 0; j < n; ++j) {
-        const int p = positions[i + std::size_t(j)];
-        px[j] = (rect.x0 + p % row) * double(s) + 0.5, py[j] = (rect.y0 + p / row) * double(s) + 0.5;
-      }
-      frame_->castMany(px, py, n, &out[i], stats, unitTriangles_);
-    }
-    return out;
-  }
-
   // The square with its replicated far edges (shared with the neighbours, so
-  // no seams), sampled coarsely and refined where samples differ.
+  // no seams), sampled coarsely and refined where samples differ. Its rounds'
+  // positions lie apart, their rays of unlike lengths: cast one by one (as
+  // packets they take longer).
   AdaptiveSquare sampleAdaptively(const SampleRect& rect, RenderStats& stats) {
-    SquareRefinement r = squareSampling(spec_).start();
-    std::vector<SquareSample> samples;
-    while (!r.complete()) {
-      samples.clear();
-      for (const RaySegment& segment : castSquarePositions(rect, r.wanted(), stats)) samples.push_back(sampleOf(segment));
-      r.supply(samples);
-    }
-    return std::move(r).result();
+    const int s = grid_.spacing;
+    const SquareSampling q = squareSampling(spec_);
+    auto castAt = [&](int x, int y) {
+      return sampleOf(castRay((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats));
+    };
+    return sampleSquare(q.side, q.coarse, q.mode, q.threshold, q.surfaces, castAt);
   }
   // The square's first round (its coarse lattice) goes to the square's
   // refiner; the master hears of it as of any unit, so that it hands out the
@@ -185,8 +165,13 @@ class Caster {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     enterUnit(rect);
+    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
     RenderStats stats;
-    msg::SquareRound out{spec_.frame, unit, slab_, round, castSquarePositions(rect, positions, stats), {}};
+    msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
+    out.segments.reserve(positions.size());
+    for (int i : positions)
+      out.segments.push_back(castRay((rect.x0 + i % row) * double(s) + 0.5, (rect.y0 + i / row) * double(s) + 0.5,
+                                     stats));
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     out.cost = {std::chrono::duration<double>(Clock::now() - t0).count(), out.segments.size(), stats.samples,
                 stats.samplesSkipped, stats.raysTerminatedEarly};
@@ -201,6 +186,7 @@ class Caster {
     const double s = grid_.spacing;  // adaptive squares also cast their far edge: one more sample
     unitTriangles_ = frame_->trianglesIn(rect.x0 * s, rect.y0 * s, (rect.x1 + 1) * s, (rect.y1 + 1) * s);
   }
+  RaySegment castRay(double x, double y, RenderStats& stats) const { return frame_->cast(x, y, stats, unitTriangles_); }
 
   Transport& t_;
   NodeMap map_;
