@@ -227,16 +227,26 @@ TEST(EarlyTermination, SameImageFewerSamples) {
 // the whole volume and a slab across x (whose stored box begins and ends
 // inside the rows: the kernels read each x pair at once, through the aprons),
 // and a ray that stops before it is half opaque (the depth stays unset).
-TEST(Simd, SameImageBitForBit) {
-  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+// f(lanes, volume, renderer, which) for each vector width the CPU has (8
+// lanes, and 16 with AVX-512), 8- and 16-bit codes, and three renderers:
+// a dense volume (which 0), a sparse one (1), the dense one in `slab` (2).
+template <class F>
+void forEachKernelCase(Slab slab, F f) {
   for (int lanes : {8, 16}) {
-    if (!simd::kernels(lanes)) continue;  // AVX-512 where the CPU has it
+    if (!simd::kernels(lanes)) continue;
     for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
       for (int which = 0; which < 3; ++which) {
-        Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
-        Slab slab;
-        if (which == 2) slab.axis = 0, slab.begin = 13, slab.end = 27;
-        Renderer r(v, slab);
+        const Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
+        f(lanes, v, Renderer(v, which == 2 ? slab : Slab{}), which);
+      }
+  }
+}
+
+TEST(Simd, SameImageBitForBit) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  Slab slab;
+  slab.axis = 0, slab.begin = 13, slab.end = 27;
+  forEachKernelCase(slab, [](int lanes, const Volume& v, const Renderer& r, int which) {
         Camera cam = Camera::fit(v, 25, 15);
         auto [lo, hi] = v.storedRange();
         for (const char* mode : {"dvr", "dvr-shaded", "mip"})
@@ -263,8 +273,7 @@ TEST(Simd, SameImageBitForBit) {
             EXPECT_EQ(on.stats.raysTerminatedEarly, off.stats.raysTerminatedEarly) << mode;
             EXPECT_GT(on.stats.samples, 0u);
           }
-      }
-  }
+  });
 }
 
 // The kernels hand a ray back to the cell walk where its cells cannot
@@ -309,14 +318,9 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
   std::mt19937 random(7);
   std::uniform_real_distribution<double> anywhere(-20.0, 116.0);  // the 96-pixel image and beyond
-  for (int lanes : {8, 16}) {
-    if (!simd::kernels(lanes)) continue;
-    for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
-      for (int which = 0; which < 3; ++which) {
-        Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
-        Slab slab;
-        if (which == 2) slab.axis = 2, slab.begin = 11, slab.end = 25;
-        Renderer r(v, slab);
+  Slab slab;
+  slab.axis = 2, slab.begin = 11, slab.end = 25;
+  forEachKernelCase(slab, [&](int lanes, const Volume& v, const Renderer& r, int which) {
         auto [lo, hi] = v.storedRange();
         for (const char* mode : {"dvr", "dvr-shaded", "mip"}) {
           RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
@@ -335,8 +339,7 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
           EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " of " << checked;
           EXPECT_GT(stats.samples, 0u);
         }
-      }
-  }
+  });
 }
 
 // Small spheres scattered through a large empty box, so that the rays cross

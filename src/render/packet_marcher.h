@@ -1,10 +1,10 @@
 #pragma once
 // Rays marched as a packet, one per lane of a packet kernel (simd.h): for the
 // modes that have one, on rays without geometry. Each ray is clipped to the
-// frame's active cells as marchSamples clips it; within that range a packet
-// takes every sample (a skipped cell's samples add nothing, so the image is
-// the one marchRay makes, bit for bit; only the counts of samples taken and
-// passed over differ).
+// frame's active cells as marchSamples clips it; within that range the kernel
+// passes over empty space lane by lane. The samples it passes over or takes
+// in empty cells add nothing, so the image is the one marchRay makes, bit for
+// bit; only which samples are counted as taken and which as passed over differ.
 #include <algorithm>
 #include <bit>
 #include <limits>

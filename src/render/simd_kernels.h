@@ -1,7 +1,8 @@
 #pragma once
 // The kernels of simd.h, written once over the vector width: V is a set of
 // lane operations, eight lanes in simd_avx2.cpp and sixteen in
-// simd_avx512.cpp, the only two files that include this one, each compiled
+// simd_avx512.cpp, the only two files that include this one (through
+// simd_packet_kernels.h, which adds the packet kernels), each compiled
 // for its instruction set with no floating-point contraction (every product
 // and sum is rounded as in the scalar code, so each width gives the scalar
 // image bit for bit). Everything here has internal linkage, so no
