@@ -16,7 +16,7 @@ std::vector<std::uint8_t> bruteForce(const std::vector<std::uint8_t>& active, gl
   for (int z = 0; z < c.z; ++z)
     for (int y = 0; y < c.y; ++y)
       for (int x = 0; x < c.x; ++x) {
-        int nearest = 255;
+        int nearest = kFarEmptyDistance;
         for (int bz = 0; bz < c.z; ++bz)
           for (int by = 0; by < c.y; ++by)
             for (int bx = 0; bx < c.x; ++bx)
@@ -42,14 +42,16 @@ TEST(EmptyDistance, ChessboardDistanceToTheNearestActiveCell) {
     }
 }
 
-TEST(EmptyDistance, CappedFarFromAnyActiveCell) {
+TEST(EmptyDistance, CappedFarFromAnyActiveCell) {  // and where none is active
   const glm::ivec3 cells(300, 1, 1);
   std::vector<std::uint8_t> active(300, 0);
   active[0] = 1;
   const std::vector<std::uint8_t> d = emptyDistance(active, cells, 0);
   EXPECT_EQ(d[0], 0);
   EXPECT_EQ(d[200], 200);
-  EXPECT_EQ(d[299], 255);
+  EXPECT_EQ(d[299], kFarEmptyDistance);
+  const std::vector<std::uint8_t> none = emptyDistance(std::vector<std::uint8_t>(24, 0), {2, 3, 4}, 0);
+  EXPECT_EQ(std::count(none.begin(), none.end(), kFarEmptyDistance), 24);
 }
 
 }  // namespace
