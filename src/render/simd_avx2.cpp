@@ -52,7 +52,6 @@ struct Avx2 {
   // packets (simd_packet_kernels.h)
   static I loadi(const int* p) { return _mm256_load_si256(reinterpret_cast<const I*>(p)); }
   template <int N> static I slli(I a) { return _mm256_slli_epi32(a, N); }
-  static F asFloat(I a) { return _mm256_castsi256_ps(a); }
   static unsigned equali(I a, I b) { return mask(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))); }
   static unsigned greater(F a, F b) { return mask(_mm256_cmp_ps(a, b, _CMP_GT_OQ)); }
   static unsigned notLess(F a, F b) { return mask(_mm256_cmp_ps(a, b, _CMP_NLT_UQ)); }

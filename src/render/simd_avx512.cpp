@@ -51,7 +51,6 @@ struct Avx512 {
   // packets (simd_packet_kernels.h)
   static I loadi(const int* p) { return _mm512_load_si512(p); }
   template <int N> static I slli(I a) { return _mm512_slli_epi32(a, N); }
-  static F asFloat(I a) { return _mm512_castsi512_ps(a); }
   static unsigned equali(I a, I b) { return _mm512_cmpeq_epi32_mask(a, b); }
   static unsigned greater(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_GT_OQ); }
   static unsigned notLess(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_NLT_UQ); }

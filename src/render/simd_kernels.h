@@ -61,9 +61,8 @@ inline void gatherCorners(const void* base, const typename V::I (&at)[4], typena
   }
 }
 
-// Lanes past `end` repeat the run's last sample (a position past the run may
-// lie outside the volume).
-// The samples at index-space positions (px, py, pz), one per lane.
+// The samples at index-space positions (px, py, pz), one per lane (any
+// position: the layout's tables clamp it into the stored box).
 template <class V, bool Wide>
 inline void sampleAt(const FrameData& F, typename V::F px, typename V::F py, typename V::F pz, Lanes<V>& L) {
   auto ix = V::truncate(px), iy = V::truncate(py), iz = V::truncate(pz);
@@ -95,6 +94,8 @@ inline void sampleAt(const FrameData& F, typename V::F px, typename V::F py, typ
   L.value = trilerp<V>(v, L.fx, L.fy, L.fz);
 }
 
+// A group of a ray's samples, k.. one per lane. Lanes past `end` repeat the
+// run's last sample (a position past the run may lie outside the volume).
 template <class V, bool Wide>
 inline void sampleLanes(const FrameData& F, const RayData& r, int k, int end, Lanes<V>& L) {
   auto index = V::mini(V::addi(V::seti(k), V::iota()), V::seti(end - 1));
