@@ -155,6 +155,8 @@ function applyState({ settings, info, version }) {
   $('compositors').value = settings.compositors;
   $('overlay').checked = settings.overlay;
   $('load-graph').hidden = !settings.overlay;
+  // shown at once with the last frame's loads, not only from the next frame on
+  if (settings.overlay && viewer.last && viewer.last.casters) drawLoadGraph($('load-graph'), viewer.last.casters);
   $('tf-preset').value = settings.tf_preset;
   showLight(settings.lights[0].direction);
   showIsos(settings.isos);

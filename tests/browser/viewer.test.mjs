@@ -84,14 +84,18 @@ test('the load bar graph appears when toggled', async () => {
   assert.equal(await page.isVisible('#load-graph'), false);
   const v = await changeControl(() => page.check('#overlay'));
   await waitForConverged(v);
-  assert.equal(await page.isVisible('#load-graph'), true);
-  const barPixels = await page.evaluate(() => {
+  // the settings that show it may come a message later than the version
+  // waited for (a state the server sent before it): wait, a bounded time
+  await page.waitForSelector('#load-graph', { state: 'visible', timeout: 10000 });
+  const colouredPixels = () => {
     const c = document.getElementById('load-graph');
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
     let n = 0;
     for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] > 100 || d[i + 1] > 100 || d[i + 2] > 100)) ++n;
     return n;
-  });
+  };
+  await page.waitForFunction(`(${colouredPixels})() > 50`, null, { timeout: 10000 }).catch(() => {});
+  const barPixels = await page.evaluate(colouredPixels);
   assert.ok(barPixels > 50, `bars drawn (${barPixels} coloured pixels)`);
   await shot('load-display');
 });
