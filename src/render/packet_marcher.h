@@ -28,10 +28,7 @@ void marchPacket(const PreparedFrame& f, const double* x, const double* y, int n
     const RayWalk& w = walks[j];
     int k = w.first, last = w.last;
     start[j] = k <= last ? w.distance(k) : std::numeric_limits<float>::infinity();
-    if (f.options.emptySpaceSkipping && k <= last) {
-      f.clipToActive(w, k, last);
-      stats.samplesSkipped += std::uint64_t(w.last - w.first + 1 - std::max(0, last - k + 1));
-    }
+    if (f.options.emptySpaceSkipping && k <= last) f.clipToActive(w, k, last, stats);
     P.ox[j] = w.origin.x, P.oy[j] = w.origin.y, P.oz[j] = w.origin.z;
     P.dx[j] = w.direction.x, P.dy[j] = w.direction.y, P.dz[j] = w.direction.z;
     P.t0[j] = w.t0, P.first[j] = k, P.last[j] = last;

@@ -244,15 +244,15 @@ static double nextUp(double t) {
 }
 
 RayWalk PreparedFrame::walk(double x, double y) const {
-  const IndexRays& r = indexRays_;
-  const double u = r.u0 + x * r.du, v = r.v0 + y * r.dv;
-  const glm::dvec3 d = (r.forward + u * r.right + v * r.up) * (1.0 / std::sqrt(1.0 + u * u + v * v));
-  return walk(r.eye, d, 1.0 / d);
+  RayWalk w;
+  walks(&x, &y, 1, &w);
+  return w;
 }
 
 void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out) const {
-  // walk(x, y)'s square roots and divides, the longest steps of a walk, for
-  // two rays at once (the same operations in the same order: the same numbers)
+  // the direction (forward + u right + v up) / sqrt(1 + u^2 + v^2) and its
+  // inverse, the square roots and divides being a walk's longest steps, for
+  // two rays at once
   const IndexRays& r = indexRays_;
   for (int i = 0; i < n; i += 2) {
     const int j = std::min(i + 1, n - 1);  // the second ray, or the first again

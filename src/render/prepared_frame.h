@@ -3,6 +3,7 @@
 // camera in index space, the transfer function baked into a lookup table with
 // its opacity corrected for the step, the shading table, the macrocells that
 // can contribute, and the core function's entry point.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -80,6 +81,12 @@ class PreparedFrame {
   // voxel wider: those outside it lie in cells that are passed over, so the
   // ray need not walk there (first > last: none).
   void clipToActive(const RayWalk& w, int& first, int& last) const;
+  // ... from w's own [first, last], counting the samples it clips away as passed over
+  void clipToActive(const RayWalk& w, int& first, int& last, RenderStats& stats) const {
+    first = w.first, last = w.last;
+    clipToActive(w, first, last);
+    stats.samplesSkipped += std::uint64_t(std::max(0, w.last - w.first + 1 - std::max(0, last - first + 1)));
+  }
 
   // Diffuse and specular light at a sample: from the per-voxel normals and
   // the shading table, or (speed-up off) from the gradient computed there.

@@ -159,10 +159,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   };
   // samples [k, last] are walked; those outside it lie in no active cell
   int k = w.first, last = w.last;
-  if (skipping) {
-    f.clipToActive(w, k, last);
-    stats.samplesSkipped += std::uint64_t(std::max(0, w.last - w.first + 1 - std::max(0, last - k + 1)));
-  }
+  if (skipping) f.clipToActive(w, k, last, stats);
   if constexpr (requires { Core::toAccum(s); }) {
     if (f.simdRun && !w.hits) return marchInKernel<Core>(f, w, k, last, stats);
   }
