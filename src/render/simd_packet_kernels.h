@@ -7,6 +7,7 @@
 // group to fill, nothing read ahead past its end). The float operations per
 // ray are those of the ray's own loop, in its order: the same image bit for bit.
 #include <bit>
+#include <cstddef>
 
 #include "render/simd_kernels.h"
 
@@ -67,6 +68,57 @@ struct PacketWalk {
   }
 };
 
+// A volume larger than the caches waits on memory at every brick a ray
+// enters, and the gathers' addresses come too late for the hardware to
+// fetch ahead. So each iteration works out, for two opposite corner lanes of
+// the packet (between them they cross the bricks its rays read), the brick
+// the lane's ray reaches some samples on, and asks for all of its cache
+// lines (and its normals', when shading) the first time.
+// Hints only: the image does not depend on them.
+template <bool Wide>
+struct BrickPrefetch {
+  // every fourth iteration (checking every one cost a cache-resident volume
+  // ~7%), 12 samples on: a brick's side is 8 samples at a one-voxel step, so
+  // each brick a lane's ray stays in for 4 samples or more is asked for
+  // before the lane reaches it
+  static constexpr unsigned kEvery = 4;
+  static constexpr int kAhead = 12;
+
+  template <class V>
+  void ahead(const FrameData& F, const PacketRays& P, typename V::I k, bool normals) {
+    if (tick++ % kEvery != 0) return;
+    alignas(64) int at[V::kLanes];
+    V::storei(at, k);
+    lane(F, P, 0, 0, at[0], normals);
+    lane(F, P, 1, V::kLanes - 1, at[V::kLanes - 1], normals);
+  }
+
+ private:
+  // the address part of the brick holding voxel index i along axis a (sampleAt's table, to the brick)
+  static int brickPart(const FrameData& F, int a, int i) {
+    const int l = (i < F.first[a] ? F.first[a] : i > F.last[a] ? F.last[a] : i) - F.first[a];
+    return (l >> 3) * F.brickStride[a];
+  }
+  void lane(const FrameData& F, const PacketRays& P, int corner, int j, int k, bool normals) {
+    const float t = P.t0[j] + float(k + kAhead) * P.step;
+    const int brick = brickPart(F, 0, index(P.ox[j] + t * P.dx[j])) + brickPart(F, 1, index(P.oy[j] + t * P.dy[j])) +
+                      brickPart(F, 2, index(P.oz[j] + t * P.dz[j]));
+    if (brick == last[corner]) return;
+    last[corner] = brick;
+    const int slots = F.brickStride[0];  // a brick's slots, aprons included
+    fetch(static_cast<const char*>(F.codes) + std::size_t(brick) * (Wide ? 2 : 1), slots * (Wide ? 2 : 1));
+    if (normals) fetch(reinterpret_cast<const char*>(F.normals + brick), slots * 2);
+  }
+  static void fetch(const char* p, int bytes) {
+    for (int b = 0; b < bytes; b += 64) __builtin_prefetch(p + b);
+  }
+  // a position's voxel index (a lane past its ray's end may lie far outside: kept in int's range)
+  static int index(float p) { return int(p < -1.0f ? -1.0f : p > 1e9f ? 1e9f : p); }
+
+  unsigned tick = 0;
+  int last[2] = {-1, -1};  // the brick each corner lane last asked for
+};
+
 // Each lane's cell's distance to the nearest active one (FrameData::cellEmpty; 0: active).
 template <class V>
 inline typename V::I emptyDistance(const FrameData& F, const Lanes<V>& L) {
@@ -89,7 +141,9 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
     const auto reach = emptyDistance<V>(F, L);
     w.next(~V::equali(reach, V::seti(0)) & w.going, L, reach);
   };
+  BrickPrefetch<Wide> prefetch;
   for (; w.going; next()) {
+    prefetch.template ahead<V>(F, P, w.k, Shaded);
     samples += unsigned(std::popcount(w.going));
     const FV t = w.distance();
     w.template sample<Wide>(F, t, L);
@@ -142,7 +196,9 @@ void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
     const auto hi = V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF));
     return V::notGreater(V::toFloat(hi), max) & w.going;
   };
+  BrickPrefetch<Wide> prefetch;
   for (; w.going; w.next(Skip ? below() : 0u, L, V::seti(1))) {
+    prefetch.template ahead<V>(F, P, w.k, false);
     samples += unsigned(std::popcount(w.going));
     const FV t = w.distance();
     w.template sample<Wide>(F, t, L);
