@@ -12,6 +12,8 @@
 #include "test_support.h"
 #include "vol2/io.h"
 #include "vol2/renderer.h"
+#include "render/prepared_frame.h"
+#include "render/render_field.h"
 #include "render/simd.h"
 
 namespace vol2 {
@@ -274,6 +276,60 @@ TEST(Simd, SameImageBitForBit) {
             EXPECT_GT(on.stats.samples, 0u);
           }
   });
+}
+
+// A prepared frame's walks in lanes (simd.h's WalkFn) and one ray after
+// another, ray by ray: every field the same, for rays at pixel centres and at
+// random positions in and around the image (rays that graze and miss the box),
+// from eyes outside and inside the volume, and for rays along an axis: at the
+// middle of a power-of-two image of an axis-aligned view a direction
+// component is exactly zero (the clip's other branch), with the eye inside
+// the box's extent along that axis and outside it, and a ray whose last sample
+// lies exactly on the box's face.
+TEST(Walks, InLanesTheSameWalks) {
+  const simd::Kernels* k = simd::kernels();
+  if (!k || !k->walks) GTEST_SKIP() << "no walks in lanes on this CPU";
+  Volume v = test::sampleFunction({41, 33, 27}, VoxelType::UInt8, [](glm::dvec3 p) { return 128.0 + p.x; });
+  const RenderField field(v, Slab{});
+  Camera inside = Camera::fit(v, 20, 10), above = Camera::fit(v, 0, 0), exact = Camera::fit(v, 0, 0);
+  inside.dolly(8);
+  above.position.z += 40, above.focalPoint.z += 40;  // looking along y past the volume's top
+  // the eye at a whole voxel index, so that the middle ray (32, 32) enters at
+  // t = 44 and leaves at t = 76 exactly: its last sample lies on the far face
+  exact.position = {0, -60, 0}, exact.focalPoint = {0, 0, 0};
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> around(-3.0, 67.0);
+  int along = 0;  // rays with a zero direction component
+  for (const Camera& cam : {Camera::fit(v, 0, 0), Camera::fit(v, 90, 0), Camera::fit(v, 37, 21), inside, above, exact})
+    for (double stepVoxels : {1.0, 0.7, 0.37}) {
+      RenderOptions o = optionsFor("dvr", 0, 255);
+      o.width = o.height = 64;
+      o.stepVoxels = stepVoxels;
+      o.simd = false;
+      const PreparedFrame one(field, cam, o);
+      o.simd = true;
+      const PreparedFrame lanes(field, cam, o);
+      std::vector<double> x, y;
+      for (int j = 0; j < 64; ++j)
+        for (int i = 0; i < 64; ++i) x.push_back(i + 0.5), y.push_back(j + 0.5);
+      for (int i = 0; i <= 64; ++i) x.push_back(i), y.push_back(32), x.push_back(32), y.push_back(i);
+      for (int i = 0; i < 4000; ++i) x.push_back(around(random)), y.push_back(around(random));
+      for (std::size_t i = 0; i < x.size(); i += 16) {
+        const int n = int(std::min<std::size_t>(16, x.size() - i));
+        RayWalk a[16], b[16];
+        one.walks(&x[i], &y[i], n, a);
+        lanes.walks(&x[i], &y[i], n, b);
+        for (int j = 0; j < n; ++j) {
+          const RayWalk &p = a[j], &q = b[j];
+          along += p.direction.x == 0 || p.direction.y == 0 || p.direction.z == 0;
+          ASSERT_TRUE(p.first == q.first && p.last == q.last && p.t0 == q.t0 && p.direction == q.direction &&
+                      p.origin == q.origin && p.step == q.step && p.previousInside == q.previousInside)
+              << "ray at (" << x[i + j] << ", " << y[i + j] << "): first " << p.first << " / " << q.first << ", last "
+              << p.last << " / " << q.last << ", t0 " << p.t0 << " / " << q.t0;
+        }
+      }
+    }
+  EXPECT_GT(along, 0) << "no ray along an axis: the test misses the clip's other branch";
 }
 
 // The kernels hand a ray back to the cell walk where its cells cannot

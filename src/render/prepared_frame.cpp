@@ -56,6 +56,7 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
 
 void PreparedFrame::chooseSimd(const CoreEntry& core) {
   const simd::Kernels* k = simd::kernels(options.simdLanes);
+  if (options.simd && k && k->walks && !partOfWhole_ && !slabClips_) chooseWalks(k->walks);
   // gather indices are signed 32-bit
   const bool addressable = field.layout().size + simd::kGatherPad < (std::size_t(1) << 30);
   if (!options.simd || !k || !core.simdRun || !addressable) return;
@@ -249,7 +250,27 @@ RayWalk PreparedFrame::walk(double x, double y) const {
   return w;
 }
 
+void PreparedFrame::chooseWalks(simd::WalkFn run) {
+  const IndexRays& r = indexRays_;
+  simd::WalkData& w = walkData_;
+  for (int a = 0; a < 3; ++a) {
+    w.eye[a] = r.eye[a], w.forward[a] = r.forward[a], w.right[a] = r.right[a], w.up[a] = r.up[a];
+    w.hi[a] = double(field.layout().dims[a] - 1);
+  }
+  w.u0 = r.u0, w.du = r.du, w.v0 = r.v0, w.dv = r.dv;
+  w.step = step, w.invStep = invStep_;
+  walkRun_ = run;
+}
+
 void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out) const {
+  if (walkRun_ && n <= simd::kPacketLanes) {
+    simd::WalkLanes l;
+    walkRun_(walkData_, x, y, n, l);
+    const glm::vec3 eye(indexRays_.eye);
+    for (int i = 0; i < n; ++i)
+      out[i] = {eye, {l.dx[i], l.dy[i], l.dz[i]}, step, invStep_, l.t0[i], l.first[i], l.last[i], false, nullptr};
+    return;
+  }
   // the direction (forward + u right + v up) / sqrt(1 + u^2 + v^2) and its
   // inverse, the square roots and divides being a walk's longest steps, for
   // two rays at once

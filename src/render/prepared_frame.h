@@ -127,6 +127,7 @@ class PreparedFrame {
   void markActiveCells(TransferTables& t, const CoreEntry& core) const;
   void prepareLighting(bool shaded);  // the lights, and for shaded modes the shading table
   void chooseSimd(const CoreEntry& core);
+  void chooseWalks(simd::WalkFn run);
   // index space; inverse = 1 / direction
   RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction, const glm::dvec3& inverse) const;
   // pixelRays in index space, so that a ray costs no matrix product: the
@@ -136,6 +137,8 @@ class PreparedFrame {
     glm::dvec3 eye, forward, right, up;
     double u0, du, v0, dv;
   } indexRays_;
+  simd::WalkFn walkRun_ = nullptr;  // walks() in lanes (whole-volume frames), if enabled
+  simd::WalkData walkData_{};
   bool partOfWhole_ = false;  // the field's box is a part of the whole volume's (MPI)
   bool slabClips_ = false;    // the slab leaves out some of the volume
   double invStep_;

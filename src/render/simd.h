@@ -93,11 +93,32 @@ struct LightingData {
 using LightFn = void (*)(const LightingData&, const float* x, const float* y, const float* z, int count,
                          float* diffuse, float* specular);
 
+// PreparedFrame::walks in lanes, for a frame whose field is the whole volume
+// (no slab, not a part of an MPI whole): the ray from the eye through each
+// sample position (x, y), clipped to the box of voxel centres [0, hi], and
+// the range of its samples, with the same double operations in the same
+// order, so the same walks.
+struct WalkData {
+  double eye[3], forward[3], right[3], up[3];  // index space
+  double u0, du, v0, dv;  // the direction through (x, y): forward + u right + v up, normalized
+  double hi[3];
+  float step;
+  double invStep;
+};
+// Per ray: its direction, where its samples start, and their range (first > last: none).
+struct WalkLanes {
+  alignas(64) float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes], t0[kPacketLanes];
+  alignas(64) int first[kPacketLanes], last[kPacketLanes];
+};
+// n <= kPacketLanes rays
+using WalkFn = void (*)(const WalkData&, const double* x, const double* y, int n, WalkLanes&);
+
 struct Kernels {
   RunFn dvr8, dvr16, shaded8, shaded16, mip8, mip16;
   LightFn light;
   int packetLanes;  // rays per packet: the vector width
   PacketFn dvrPacket8, dvrPacket16, shadedPacket8, shadedPacket16, mipPacket8, mipPacket16;
+  WalkFn walks;  // null: walked one ray after another
 };
 
 // The kernels of `lanes` lanes (8: AVX2, 16: AVX-512; 0: the widest this

@@ -4,6 +4,7 @@
 #include <immintrin.h>
 
 #include "render/simd_packet_kernels.h"
+#include "render/simd_walks.h"
 
 namespace vol2::simd {
 namespace {
@@ -80,7 +81,11 @@ struct Avx512 {
   static F choose(unsigned m, F a, F b) { return _mm512_mask_blend_ps(__mmask16(m), b, a); }  // bit j ? a : b
 };
 
-constexpr Kernels kAvx512 = kernelsOf<Avx512>();
+constexpr Kernels withWalks(Kernels k) {
+  k.walks = &walkRays;
+  return k;
+}
+constexpr Kernels kAvx512 = withWalks(kernelsOf<Avx512>());
 
 }  // namespace
 

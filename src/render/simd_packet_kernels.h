@@ -236,7 +236,8 @@ constexpr Kernels kernelsOf() {
           &compositePacketOf<V, false, true>,
           &compositePacketOf<V, true, true>,
           &mipPacketOf<V, false>,
-          &mipPacketOf<V, true>};
+          &mipPacketOf<V, true>,
+          nullptr};
 }
 
 }  // namespace
