@@ -56,7 +56,7 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
 
 void PreparedFrame::chooseSimd(const CoreEntry& core) {
   const simd::Kernels* k = simd::kernels(options.simdLanes);
-  if (options.simd && k && k->walks && !partOfWhole_ && !slabClips_) chooseWalks(k->walks);
+  if (options.simd && k && !partOfWhole_ && !slabClips_) walkRun_ = k->walks;
   // gather indices are signed 32-bit
   const bool addressable = field.layout().size + simd::kGatherPad < (std::size_t(1) << 30);
   if (!options.simd || !k || !core.simdRun || !addressable) return;
@@ -100,10 +100,17 @@ void PreparedFrame::prepareWalks() {
   invStep_ = 1.0 / double(step);
   const PixelRays& p = pixelRays;
   const glm::dmat3 toIndex(worldToIndex);
-  // PixelRays::ray's u = cx + (2x/width - 1) halfW, v = cy + (1 - 2y/height) halfH
-  indexRays_ = {glm::dvec3(worldToIndex * glm::dvec4(p.eye, 1.0)), toIndex * p.forward, toIndex * p.right,
-                toIndex * p.up, p.cx - p.halfW, 2.0 * p.halfW / p.width, p.cy + p.halfH, -2.0 * p.halfH / p.height};
+  const glm::dvec3 eye(worldToIndex * glm::dvec4(p.eye, 1.0)), forward = toIndex * p.forward,
+      right = toIndex * p.right, up = toIndex * p.up;
   const glm::ivec3 dims = field.layout().dims;
+  simd::WalkData& r = indexRays_;
+  for (int a = 0; a < 3; ++a) {
+    r.eye[a] = eye[a], r.forward[a] = forward[a], r.right[a] = right[a], r.up[a] = up[a];
+    r.hi[a] = double(dims[a] - 1);
+  }
+  // PixelRays::ray's u = cx + (2x/width - 1) halfW, v = cy + (1 - 2y/height) halfH
+  r.u0 = p.cx - p.halfW, r.du = 2.0 * p.halfW / p.width, r.v0 = p.cy + p.halfH, r.dv = -2.0 * p.halfH / p.height;
+  r.step = step, r.invStep = invStep_;
   partOfWhole_ = field.wholeLo() != glm::dvec3(0) || field.wholeHi() != glm::dvec3(dims - 1);
   slabClips_ = !field.slab().isLast(dims) || field.slab().begin > 0;
 }
@@ -250,23 +257,11 @@ RayWalk PreparedFrame::walk(double x, double y) const {
   return w;
 }
 
-void PreparedFrame::chooseWalks(simd::WalkFn run) {
-  const IndexRays& r = indexRays_;
-  simd::WalkData& w = walkData_;
-  for (int a = 0; a < 3; ++a) {
-    w.eye[a] = r.eye[a], w.forward[a] = r.forward[a], w.right[a] = r.right[a], w.up[a] = r.up[a];
-    w.hi[a] = double(field.layout().dims[a] - 1);
-  }
-  w.u0 = r.u0, w.du = r.du, w.v0 = r.v0, w.dv = r.dv;
-  w.step = step, w.invStep = invStep_;
-  walkRun_ = run;
-}
-
 void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out) const {
   if (walkRun_ && n <= simd::kPacketLanes) {
     simd::WalkLanes l;
-    walkRun_(walkData_, x, y, n, l);
-    const glm::vec3 eye(indexRays_.eye);
+    walkRun_(indexRays_, x, y, n, l);
+    const glm::vec3 eye(float(indexRays_.eye[0]), float(indexRays_.eye[1]), float(indexRays_.eye[2]));
     for (int i = 0; i < n; ++i)
       out[i] = {eye, {l.dx[i], l.dy[i], l.dz[i]}, step, invStep_, l.t0[i], l.first[i], l.last[i], false, nullptr};
     return;
@@ -274,7 +269,8 @@ void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out)
   // the direction (forward + u right + v up) / sqrt(1 + u^2 + v^2) and its
   // inverse, the square roots and divides being a walk's longest steps, for
   // two rays at once
-  const IndexRays& r = indexRays_;
+  const simd::WalkData& r = indexRays_;
+  const glm::dvec3 eye(r.eye[0], r.eye[1], r.eye[2]);
   for (int i = 0; i < n; i += 2) {
     const int j = std::min(i + 1, n - 1);  // the second ray, or the first again
     const __m128d u = _mm_add_pd(_mm_set1_pd(r.u0), _mm_mul_pd(_mm_setr_pd(x[i], x[j]), _mm_set1_pd(r.du)));
@@ -290,7 +286,7 @@ void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out)
       _mm_store_pd(inv[a], _mm_div_pd(one, da));
     }
     for (int k = 0; k < std::min(2, n - i); ++k)
-      out[i + k] = walk(r.eye, {d[0][k], d[1][k], d[2][k]}, {inv[0][k], inv[1][k], inv[2][k]});
+      out[i + k] = walk(eye, {d[0][k], d[1][k], d[2][k]}, {inv[0][k], inv[1][k], inv[2][k]});
   }
 }
 

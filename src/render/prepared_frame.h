@@ -127,18 +127,14 @@ class PreparedFrame {
   void markActiveCells(TransferTables& t, const CoreEntry& core) const;
   void prepareLighting(bool shaded);  // the lights, and for shaded modes the shading table
   void chooseSimd(const CoreEntry& core);
-  void chooseWalks(simd::WalkFn run);
   // index space; inverse = 1 / direction
   RayWalk walk(const glm::dvec3& origin, const glm::dvec3& direction, const glm::dvec3& inverse) const;
   // pixelRays in index space, so that a ray costs no matrix product: the
   // eye, and the direction through (x, y) as forward + u right + v up with
-  // u = u0 + x du, v = v0 + y dv (world length sqrt(1 + u^2 + v^2)).
-  struct IndexRays {
-    glm::dvec3 eye, forward, right, up;
-    double u0, du, v0, dv;
-  } indexRays_;
+  // u = u0 + x du, v = v0 + y dv (world length sqrt(1 + u^2 + v^2)); the
+  // box of voxel centres and the step, as the walks in lanes take them
+  simd::WalkData indexRays_{};
   simd::WalkFn walkRun_ = nullptr;  // walks() in lanes (whole-volume frames), if enabled
-  simd::WalkData walkData_{};
   bool partOfWhole_ = false;  // the field's box is a part of the whole volume's (MPI)
   bool slabClips_ = false;    // the slab leaves out some of the volume
   double invStep_;

@@ -93,11 +93,12 @@ struct LightingData {
 using LightFn = void (*)(const LightingData&, const float* x, const float* y, const float* z, int count,
                          float* diffuse, float* specular);
 
-// PreparedFrame::walks in lanes, for a frame whose field is the whole volume
-// (no slab, not a part of an MPI whole): the ray from the eye through each
-// sample position (x, y), clipped to the box of voxel centres [0, hi], and
-// the range of its samples, with the same double operations in the same
-// order, so the same walks.
+// A frame's rays in index space, as PreparedFrame keeps them for its walks.
+// WalkFn is PreparedFrame::walks in lanes, for a frame whose field is the
+// whole volume (no slab, not a part of an MPI whole): the ray from the eye
+// through each sample position (x, y), clipped to the box of voxel centres
+// [0, hi], and the range of its samples, with the same double operations in
+// the same order, so the same walks.
 struct WalkData {
   double eye[3], forward[3], right[3], up[3];  // index space
   double u0, du, v0, dv;  // the direction through (x, y): forward + u right + v up, normalized

@@ -35,13 +35,12 @@ inline WalkEight clipEight(const WalkData& W, __m512d x, __m512d y) {
     const double o = W.eye[a];
     // a ray still along this axis: missing where the eye lies outside the box's extent
     const __mmask8 still = _mm512_cmp_pd_mask(d, _mm512_setzero_pd(), _CMP_EQ_OQ);
-    __m512d ta = _mm512_mul_pd(broadcast(0.0 - o), inv), tb = _mm512_mul_pd(broadcast(W.hi[a] - o), inv);
+    const __m512d ta = _mm512_mul_pd(broadcast(0.0 - o), inv), tb = _mm512_mul_pd(broadcast(W.hi[a] - o), inv);
+    // the nearer and the farther face (std::swap where ta > tb), then std::max(t0, near), std::min(t1, far)
     const __mmask8 swap = _mm512_cmp_pd_mask(ta, tb, _CMP_GT_OQ);
-    const __m512d lo = _mm512_mask_blend_pd(swap, ta, tb), hi = _mm512_mask_blend_pd(swap, tb, ta);
-    ta = lo, tb = hi;
-    // std::max(t0, ta), std::min(t1, tb)
-    const __m512d t0 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(e.t0, ta, _CMP_LT_OQ), e.t0, ta);
-    const __m512d t1 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(tb, e.t1, _CMP_LT_OQ), e.t1, tb);
+    const __m512d near = _mm512_mask_blend_pd(swap, ta, tb), far = _mm512_mask_blend_pd(swap, tb, ta);
+    const __m512d t0 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(e.t0, near, _CMP_LT_OQ), e.t0, near);
+    const __m512d t1 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(far, e.t1, _CMP_LT_OQ), e.t1, far);
     const bool outside = o < 0.0 || o > W.hi[a];
     e.t0 = _mm512_mask_blend_pd(still, t0, outside ? one : e.t0);
     e.t1 = _mm512_mask_blend_pd(still, t1, outside ? _mm512_setzero_pd() : e.t1);
