@@ -90,6 +90,41 @@ TEST(Pipeline, CoarseSpacingCastsOnlyTheCoarseGrid) {
   EXPECT_EQ(f.image.width, o.width);
 }
 
+// Once the master knows what units cost (from the frame before), cheap ones
+// go out several at a time, and a caster sends what they give each band in
+// one message: the frame is still the same, every unit cast once per slab.
+// Over every way squares reach the compositors: segments, finished adaptive
+// squares (one slab), squares refined on the compositors (two slabs).
+TEST(Pipeline, CheapUnitsGoOutTogetherAndMakeTheSameFrame) {
+  vol2::Volume v = testVolume();
+  vol2::RenderOptions o = optionsFor(v, "dvr");
+  o.width = 384, o.height = 320;  // 6 x 5 squares
+  const vol2::Camera cam = vol2::Camera::fit(v, 20, 30);
+  for (int slabs : {1, 2})
+    for (const char* adaptive : {"off", "partial"}) {
+      vol2::Pipeline pipeline(v, {2, 3, slabs, vol2::Balance::Squares});
+      vol2::FrameRequest request;
+      request.spacing = 4, request.adaptive = adaptive, request.adaptiveFrom = 16;
+      const vol2::FrameResult first = pipeline.render(cam, o, request);  // costs unknown: one unit at a time
+      const vol2::FrameResult second = pipeline.render(cam, o, request);
+      const std::string what = std::string(adaptive) + ", slabs " + std::to_string(slabs);
+      int firstAssignments = 0, assignments = 0;
+      for (const auto& c : first.stats.casters) firstAssignments += c.assignments;
+      for (const auto& c : second.stats.casters) assignments += c.assignments;
+      EXPECT_EQ(firstAssignments, first.stats.units * slabs) << what;
+      EXPECT_LT(assignments, second.stats.units * slabs) << what << ": several units to an assignment";
+      for (const auto& order : second.stats.handedOut) {
+        std::vector<int> sorted = order;
+        std::sort(sorted.begin(), sorted.end());
+        std::vector<int> all(second.stats.units);
+        std::iota(all.begin(), all.end(), 0);
+        EXPECT_EQ(sorted, all) << what << ": each unit handed out once per slab";
+      }
+      EXPECT_EQ(second.stats.render.rays, first.stats.render.rays) << what;
+      EXPECT_EQ(maxChannelDifference(second.image, first.image), 0.0f) << what;
+    }
+}
+
 // Bytes by stage add up to all bytes, and follow the message sizes: each of
 // the slabs' casters sends a segment (at least 32 bytes) per sample, the
 // compositors and the resampler colour and depth (20 bytes) per pixel.

@@ -35,6 +35,7 @@ struct PipelineShape {
 
 struct CasterLoad {
   int units = 0;
+  int assignments = 0;  // how many times the master handed it units (several at a time where they are cheap)
   std::uint64_t rays = 0, samples = 0;
   double seconds = 0;  // casting time
 };

@@ -152,7 +152,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
         request.spacing = level, request.adaptive = adaptive, request.adaptiveFrom = from;
         request.threshold = cl.threshold, request.filter = cl.filter;
         double mse = 0;
-        std::uint64_t rays = 0;
+        std::uint64_t rays = 0, samples = 0;
         std::int64_t saved = 0;
         int index = 0;
         Timing t = orbit(cameraFor(cl, v), cl.frames, cl.orbitStep, [&](const Camera& c, RenderStats& s, std::size_t&) {
@@ -164,6 +164,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
             return;  // the warm-up frame
           }
           rays += f.stats.render.rays;
+          samples += f.stats.render.samples;
           saved += f.stats.raysSaved;
           mse += std::pow(10.0, -psnr(f.image, converged.render(c, options)) / 10);  // 0 where identical
         });
@@ -172,6 +173,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
                          {"level", level}, {"adaptive", adaptive}, {"adaptive_from", from},
                          {"threshold", cl.threshold}, {"frames", t.ms.size()}, {"ms_median", t.median()},
                          {"fps", 1000.0 / t.median()}, {"rays_per_frame", double(rays) / frames},
+                         {"samples_per_frame", double(samples) / frames},
                          {"rays_saved_per_frame", double(saved) / frames},
                          {"psnr", mse > 0 ? nlohmann::json(-10 * std::log10(mse / frames)) : nlohmann::json()}};  // null: identical
         std::cout << j.dump() << std::endl;

@@ -1,12 +1,14 @@
-// A ray caster (paper §4): for each unit the master gives it, casts the
-// unit's rays through its slab and sends the ray segments to the compositors
-// that own those rows, then reports the unit's cost and asks for the next.
+// A ray caster (paper §4): for each assignment of units the master gives it,
+// casts the units' rays through its slab and sends the ray segments to the
+// compositors that own those rows, then reports each unit's cost and asks for
+// more.
 #include <algorithm>
 #include <chrono>
 #include <memory>
 #include <optional>
 #include <thread>
 
+#include "pipeline/band_mail.h"
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/square_parts.h"
@@ -33,7 +35,7 @@ class Caster {
         case msg::Type::FrameBegin: begin(msg::decode<msg::FrameBegin>(e.bytes).spec); break;
         case msg::Type::WorkAssign: {
           auto a = msg::decode<msg::WorkAssign>(e.bytes);
-          if (a.unit >= 0 && a.frame == spec_.frame) cast(a.unit);
+          if (!a.units.empty() && a.frame == spec_.frame) cast(a.units);
           break;
         }
         case msg::Type::CastPositions: {
@@ -71,8 +73,23 @@ class Caster {
     t_.send(node_, NodeMap::kMaster, wire::encode(msg::WorkRequest{spec.frame, slab_}));
   }
 
-  void cast(int unit) {
-    if (spec_.refinesOnCompositors(map_.slabs)) return castFirstRound(unit);
+  // The units in order, what they give each band sent once they are all
+  // cast (BandMail), then their costs to the master.
+  void cast(const std::vector<std::int32_t>& units) {
+    BandMail<msg::Segments> segments(map_, msg::Segments{spec_.frame, slab_, {}, {}});
+    BandMail<msg::RefinedPart> squares(map_, msg::RefinedPart{spec_.frame, {}, {}, {}});
+    msg::WorkDone done{spec_.frame, slab_, {}, {}};
+    for (int unit : units) {
+      done.units.push_back(unit);
+      done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit)
+                                                                  : cast(unit, segments, squares));
+    }
+    segments.send(t_, node_);
+    squares.send(t_, node_);
+    t_.send(node_, NodeMap::kMaster, wire::encode(done));
+  }
+
+  msg::CastCost cast(int unit, BandMail<msg::Segments>& segments, BandMail<msg::RefinedPart>& squares) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     enterUnit(rect);
@@ -80,43 +97,42 @@ class Caster {
     std::uint64_t rays = 0;
     if (spec_.deliversSquares(map_.slabs)) {
       const AdaptiveSquare square = sampleAdaptively(rect, stats);
-      sendSquareParts(t_, node_, map_, grid_, spec_.frame, unit, rect, square);
+      addSquareParts(squares, grid_, map_.compositors, rect, square);
       rays = std::uint64_t(square.raysCast);
     } else {
-      rays = castSegments(unit, rect, stats);
+      rays = castSegments(rect, stats, segments);
     }
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
-    double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    msg::UnitDone d{spec_.frame, unit, slab_, seconds, frame_ ? rays : 0, stats.samples,
-                    stats.samplesSkipped, stats.raysTerminatedEarly};
-    t_.send(node_, NodeMap::kMaster, wire::encode(d));
+    return {std::chrono::duration<double>(Clock::now() - t0).count(), frame_ ? rays : 0, stats.samples,
+            stats.samplesSkipped, stats.raysTerminatedEarly};
   }
 
-  // Every sample of the unit this frame casts, as this slab's segments to
+  // Every sample of the unit this frame casts, as this slab's segments for
   // the compositors of the bands it covers; returns how many.
-  std::uint64_t castSegments(int unit, const SampleRect& rect, RenderStats& stats) {
+  std::uint64_t castSegments(const SampleRect& rect, RenderStats& stats, BandMail<msg::Segments>& mail) {
     std::uint64_t rays = 0;
     for (int band = 0; band < map_.compositors; ++band) {
       SampleRect part = rect.intersect(bandRect(grid_, band, map_.compositors));
       if (part.empty()) continue;
-      msg::Segments m{spec_.frame, unit, slab_, part, castPart(part, stats)};
-      rays += m.segments.size();
-      if (!m.segments.empty()) t_.send(node_, map_.compositor(band), wire::encode(m));
+      msg::Segments& m = mail.to(band);
+      if (const std::size_t n = castPart(part, stats, m.segments); n > 0) m.rects.push_back(part), rays += n;
     }
     return rays;
   }
 
   // The samples of `part` this frame casts, in row-major order (as a
-  // Segments message holds them), cast a block of 4x4 positions at a time.
-  std::vector<RaySegment> castPart(const SampleRect& part, RenderStats& stats) const {
+  // Segments message holds them), cast a block of 4x4 positions at a time
+  // and appended to `out`; returns how many.
+  std::size_t castPart(const SampleRect& part, RenderStats& stats, std::vector<RaySegment>& out) const {
     const int width = part.x1 - part.x0;
     std::vector<int> slot(std::size_t(part.count()), -1);  // where each position's segment goes
     int count = 0;
     for (int y = part.y0; y < part.y1; ++y)
       for (int x = part.x0; x < part.x1; ++x)
         if (castsSample(spec_, x, y)) slot[std::size_t(y - part.y0) * width + (x - part.x0)] = count++;
-    std::vector<RaySegment> out(static_cast<std::size_t>(count));
-    if (!frame_) return out;
+    const std::size_t first = out.size();
+    out.resize(first + std::size_t(count));
+    if (!frame_) return std::size_t(count);
     constexpr int kBlock = 4;
     const double s = grid_.spacing;
     for (int by = part.y0; by < part.y1; by += kBlock)
@@ -129,9 +145,9 @@ class Caster {
               px[n] = x * s + 0.5, py[n] = y * s + 0.5, to[n++] = i;
         RaySegment segment[kBlock * kBlock];
         frame_->castMany(px, py, n, segment, stats, unitTriangles_);
-        for (int i = 0; i < n; ++i) out[std::size_t(to[i])] = segment[i];
+        for (int i = 0; i < n; ++i) out[first + std::size_t(to[i])] = segment[i];
       }
-    return out;
+    return std::size_t(count);
   }
 
   // The square with its replicated far edges (shared with the neighbours, so
@@ -147,15 +163,12 @@ class Caster {
     return sampleSquare(q.side, q.coarse, q.mode, q.threshold, q.surfaces, castAt);
   }
   // The square's first round (its coarse lattice) goes to the square's
-  // refiner; the master hears of it as of any unit, so that it hands out the
-  // next one while the compositor decides on the rest of this one.
-  void castFirstRound(int unit) {
+  // refiner; the master hears of it as of any unit, so that it hands out
+  // more while the compositor decides on the rest of this one.
+  msg::CastCost castFirstRound(int unit) {
     const SquareRefinement first = squareSampling(spec_).start();
     const SampleRect& rect = units_.at(unit);
-    msg::CastCost cost = castRound(map_.compositor(bandOfRow(grid_, rect.y0, map_.compositors)), unit, 0,
-                                   first.wanted());
-    msg::UnitDone d{spec_.frame, unit, slab_, cost.seconds, cost.rays, cost.samples, cost.skipped, cost.early};
-    t_.send(node_, NodeMap::kMaster, wire::encode(d));
+    return castRound(map_.compositor(bandOfRow(grid_, rect.y0, map_.compositors)), unit, 0, first.wanted());
   }
 
   // Cast positions of a square (indices into its (side+1)^2 grid) and send

@@ -4,10 +4,12 @@
 // to frame at display resolution: successive refinement adds to it, partial
 // updating renews a part of it per frame (paper §6.3: the array lives here
 // because the casters' work is fragmented by load balancing).
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <stdexcept>
 
+#include "pipeline/band_mail.h"
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/square_parts.h"
@@ -93,23 +95,25 @@ class Compositor {
 
   void take(const msg::Segments& m) {
     if (m.frame != spec_.frame) return;
-    // checked once, so that the loop below needs no check per sample
-    if (m.slab < 0 || m.slab >= map_.slabs || !m.rect.inside(rect_))
+    // checked once, so that the loops below need no check per sample
+    if (m.slab < 0 || m.slab >= map_.slabs ||
+        !std::all_of(m.rects.begin(), m.rects.end(), [&](const SampleRect& r) { return r.inside(rect_); }))
       throw std::runtime_error("segments outside the band");
     if (slot_.empty()) throw std::runtime_error("segments in a frame whose squares arrive finished");
     std::size_t i = 0;
-    for (int y = m.rect.y0; y < m.rect.y1 && i < m.segments.size(); ++y)
-      for (int x = m.rect.x0; x < m.rect.x1 && i < m.segments.size(); ++x) {
-        int slot = slot_[local(x, y)];
-        if (slot < 0) continue;
-        RaySegment segment = m.segments[i++];
-        if (!direct_) {
-          parts_[std::size_t(slot) * map_.slabs + m.slab] = segment;
-          continue;
+    for (const SampleRect& r : m.rects)
+      for (int y = r.y0; y < r.y1 && i < m.segments.size(); ++y)
+        for (int x = r.x0; x < r.x1 && i < m.segments.size(); ++x) {
+          int slot = slot_[local(x, y)];
+          if (slot < 0) continue;
+          RaySegment segment = m.segments[i++];
+          if (!direct_) {
+            parts_[std::size_t(slot) * map_.slabs + m.slab] = segment;
+            continue;
+          }
+          const RaySegment c = compositeSegments({&segment, 1}, compositing_);
+          samples_[pixel(x, y)] = c.rgba, depth_[pixel(x, y)] = c.depth;
         }
-        const RaySegment r = compositeSegments({&segment, 1}, compositing_);
-        samples_[pixel(x, y)] = r.rgba, depth_[pixel(x, y)] = r.depth;
-      }
     missing_ -= std::min(missing_, m.segments.size());
     if (missing_ == 0) finish();
   }
@@ -136,8 +140,9 @@ class Compositor {
     r.received = 0;
     ++r.round;
     if (r.refinement.complete()) {
-      sendSquareParts(t_, node_, map_, grid_, spec_.frame, m.unit, units_.at(std::size_t(m.unit)),
-                      r.refinement.square());
+      BandMail<msg::RefinedPart> mail(map_, msg::RefinedPart{spec_.frame, {}, {}, {}});
+      addSquareParts(mail, grid_, map_.compositors, units_.at(std::size_t(m.unit)), r.refinement.square());
+      mail.send(t_, node_);
       refining_.erase(it);
       return;
     }
@@ -157,15 +162,21 @@ class Compositor {
 
   void take(const msg::RefinedPart& m) {
     if (m.frame != spec_.frame) return;
-    const SampleRect& part = m.rect;
-    if (!part.inside(rect_) || m.rgba.size() != std::size_t(part.count()) || m.depth.size() != m.rgba.size())
-      throw std::runtime_error("refined part outside the band");
+    std::size_t samples = 0;
+    for (const SampleRect& part : m.rects) {
+      if (!part.inside(rect_)) throw std::runtime_error("refined part outside the band");
+      samples += std::size_t(part.count());
+    }
+    if (m.rgba.size() != samples || m.depth.size() != samples) throw std::runtime_error("refined part's samples miscounted");
+    if (m.rects.size() > missing_) throw std::runtime_error("more refined parts than squares in the band");
     // an adaptive frame casts every sample of its level (no reuse, no partial updating)
     std::size_t i = 0;
-    for (int y = part.y0; y < part.y1; ++y)
-      for (std::size_t x = part.x0, at = pixel(part.x0, y); x < std::size_t(part.x1); ++x, ++i, at += grid_.spacing)
-        samples_[at] = m.rgba[i], depth_[at] = m.depth[i];
-    if (--missing_ == 0) finish();
+    for (const SampleRect& part : m.rects)
+      for (int y = part.y0; y < part.y1; ++y)
+        for (std::size_t x = part.x0, at = pixel(part.x0, y); x < std::size_t(part.x1); ++x, ++i, at += grid_.spacing)
+          samples_[at] = m.rgba[i], depth_[at] = m.depth[i];
+    missing_ -= m.rects.size();
+    if (missing_ == 0) finish();
   }
 
   void finish() {

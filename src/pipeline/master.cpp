@@ -1,6 +1,7 @@
 // The master (paper §4, §6.2): starts each frame on every node and hands out
 // work units first come, first served — sample rows top to bottom, or sample
-// squares in descending order of what each cost in the previous frame.
+// squares in descending order of what each cost in the previous frame — a
+// few at a time where they are cheap (see takeAssignment).
 #include <algorithm>
 #include <deque>
 #include <numeric>
@@ -22,16 +23,16 @@ class Master {
       switch (msg::typeOf(e.bytes)) {
         case msg::Type::RenderRequest: begin(msg::decode<msg::RenderRequest>(e.bytes).spec); break;
         case msg::Type::WorkRequest: {
-          // a caster's first two units: from then on it finds the next one
-          // queued when it reports a unit done, instead of idling for the
-          // answer (a round trip and two wake-ups per unit)
+          // a caster's first two assignments: from then on it finds the next
+          // one queued when it reports one done, instead of idling for the
+          // answer (a round trip and two wake-ups per assignment)
           const int slab = msg::decode<msg::WorkRequest>(e.bytes).slab;
           handOut(e.from, slab);
           if (!queues_.at(slab).empty()) handOut(e.from, slab);
           break;
         }
-        case msg::Type::UnitDone: {
-          auto d = msg::decode<msg::UnitDone>(e.bytes);
+        case msg::Type::WorkDone: {
+          auto d = msg::decode<msg::WorkDone>(e.bytes);
           record(e.from, d);
           handOut(e.from, d.slab);
           break;
@@ -72,26 +73,51 @@ class Master {
   }
 
   void handOut(int node, int slab) {
-    msg::WorkAssign a{spec_.frame, -1};
-    auto& q = queues_.at(slab);
-    if (!q.empty()) {
-      a.unit = q.front();
-      q.pop_front();
-      stats_.handedOut[slab].push_back(a.unit);
-    }
+    msg::WorkAssign a{spec_.frame, takeAssignment(slab)};
+    auto& handed = stats_.handedOut[std::size_t(slab)];
+    handed.insert(handed.end(), a.units.begin(), a.units.end());
+    if (!a.units.empty() && !spec_.bypassed(Stage::Master)) ++stats_.casters.at(map_.casterIndex(node)).assignments;
     t_.send(NodeMap::kMaster, node, wire::encode(a));
   }
 
-  void record(int node, const msg::UnitDone& d) {
-    if (d.frame != spec_.frame) return;
+  // The next units of the slab's queue for one caster. Units whose last
+  // cost was small go out together, up to kAssignmentSeconds of predicted
+  // work: a coarse level's 64-pixel square casts in tens of microseconds,
+  // less than its messages and wake-ups took when each went on its own. At
+  // most a share 1 / (2 casters of the slab) of the queue's predicted work,
+  // so that what is left still balances; one unit where the costs are not
+  // known yet (the first frame, or new units).
+  std::vector<std::int32_t> takeAssignment(int slab) {
+    auto& q = queues_.at(std::size_t(slab));
+    std::vector<std::int32_t> units;
+    if (q.empty()) return units;
+    double left = 0;
+    for (int u : q) left += lastCost_[std::size_t(u)];
+    const int casters = (map_.casters - slab - 1) / map_.slabs + 1;
+    const double most = std::min(kAssignmentSeconds * map_.slabs, left / (2.0 * casters));
+    double taken = 0;
+    do {
+      taken += lastCost_[std::size_t(q.front())];
+      units.push_back(q.front());
+      q.pop_front();
+    } while (!q.empty() && lastCost_[std::size_t(q.front())] > 0 && taken + lastCost_[std::size_t(q.front())] <= most);
+    return units;
+  }
+
+  void record(int node, const msg::WorkDone& d) {
+    if (d.frame != spec_.frame || d.costs.size() != d.units.size()) return;
+    for (std::size_t i = 0; i < d.units.size(); ++i) record(node, d.slab, d.units[i], d.costs[i]);
+  }
+
+  void record(int node, int slab, int unit, const msg::CastCost& cost) {
     if (!spec_.bypassed(Stage::Master)) {
       auto& c = stats_.casters.at(map_.casterIndex(node));
       ++c.units;
-      c.rays += d.rays, c.samples += d.samples, c.seconds += d.seconds;
-      stats_.unitCost.at(d.unit) += d.seconds;
-      if (d.slab == 0) stats_.unitCaster[d.unit] = map_.casterIndex(node);
-      stats_.rays += d.rays, stats_.samples += d.samples;
-      stats_.skipped += d.skipped, stats_.early += d.early;
+      c.rays += cost.rays, c.samples += cost.samples, c.seconds += cost.seconds;
+      stats_.unitCost.at(unit) += cost.seconds;
+      if (slab == 0) stats_.unitCaster[unit] = map_.casterIndex(node);
+      stats_.rays += cost.rays, stats_.samples += cost.samples;
+      stats_.skipped += cost.skipped, stats_.early += cost.early;
     }
     if (--outstanding_ == 0 && refinementReports_ == 0) finish();
   }
@@ -115,6 +141,8 @@ class Master {
     lastCost_ = stats_.unitCost;  // 0th-order prediction of the next frame's costs
     t_.send(NodeMap::kMaster, NodeMap::kFrontEnd, wire::encode(stats_));
   }
+
+  static constexpr double kAssignmentSeconds = 0.5e-3;  // of one slab's casting
 
   Transport& t_;
   NodeMap map_;

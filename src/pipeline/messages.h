@@ -12,7 +12,7 @@
 namespace vol2::msg {
 
 enum class Type : std::uint8_t {
-  RenderRequest, FrameBegin, WorkRequest, WorkAssign, Segments, UnitDone, BandDone, FrameDone,
+  RenderRequest, FrameBegin, WorkRequest, WorkAssign, Segments, WorkDone, BandDone, FrameDone,
   FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost, StartPipeline,
   VolumeUpdate, Preempt
 };
@@ -39,33 +39,25 @@ struct WorkRequest {
   template <class A> void fields(A& a) { a(frame, slab); }
 };
 
-// master -> caster: cast this unit (-1: no more work in this frame)
+// master -> caster: cast these units, in this order (none: no more work in
+// this frame)
 struct WorkAssign {
   static constexpr Type kType = Type::WorkAssign;
   std::uint64_t frame = 0;
-  int unit = -1;
-  template <class A> void fields(A& a) { a(frame, unit); }
+  std::vector<std::int32_t> units;
+  template <class A> void fields(A& a) { a(frame, units); }
 };
 
 // caster -> compositor: the ray segments of one slab for the samples this
-// frame casts in the part of a unit inside the compositor's band, row by row
+// frame casts in parts of units inside the compositor's band: each of
+// `rects` row by row, one rect after the other (the parts of one assignment)
 struct Segments {
   static constexpr Type kType = Type::Segments;
   std::uint64_t frame = 0;
-  int unit = 0, slab = 0;
-  SampleRect rect;
+  int slab = 0;
+  std::vector<SampleRect> rects;
   std::vector<RaySegment> segments;
-  template <class A> void fields(A& a) { a(frame, unit, slab, rect, segments); }
-};
-
-// caster -> master: a unit is done (and the caster wants the next one)
-struct UnitDone {
-  static constexpr Type kType = Type::UnitDone;
-  std::uint64_t frame = 0;
-  int unit = 0, slab = 0;
-  double seconds = 0;
-  std::uint64_t rays = 0, samples = 0, skipped = 0, early = 0;
-  template <class A> void fields(A& a) { a(frame, unit, slab, seconds, rays, samples, skipped, early); }
+  template <class A> void fields(A& a) { a(frame, slab, rects, segments); }
 };
 
 // Adaptive sampling with slabs (FrameSpec::refinesOnCompositors): every slab
@@ -78,6 +70,16 @@ struct CastCost {
   double seconds = 0;
   std::uint64_t rays = 0, samples = 0, skipped = 0, early = 0;
   template <class A> void fields(A& a) { a(seconds, rays, samples, skipped, early); }
+};
+// caster -> master: the units of an assignment are done, each at its cost
+// (and the caster wants more)
+struct WorkDone {
+  static constexpr Type kType = Type::WorkDone;
+  std::uint64_t frame = 0;
+  int slab = 0;
+  std::vector<std::int32_t> units;
+  std::vector<CastCost> costs;  // per unit
+  template <class A> void fields(A& a) { a(frame, slab, units, costs); }
 };
 // caster -> refiner: one slab's segments for the positions of one round
 struct SquareRound {
@@ -98,19 +100,19 @@ struct CastPositions {
   template <class A> void fields(A& a) { a(frame, unit, round, positions); }
 };
 // refiner (or, with one slab, the square's caster: FrameSpec::deliversSquares)
-// -> the compositor of each band the square covers: its finished samples
-// there (every sample of `rect`, row by row)
+// -> the compositor of each band a square covers: its finished samples there
+// (every sample of each of `rects`, row by row, one rect after the other:
+// the parts of the squares of one assignment, or of one refined square)
 struct RefinedPart {
   static constexpr Type kType = Type::RefinedPart;
   std::uint64_t frame = 0;
-  int unit = 0;
-  SampleRect rect;
+  std::vector<SampleRect> rects;
   std::vector<glm::vec4> rgba;
   std::vector<float> depth;
-  template <class A> void fields(A& a) { a(frame, unit, rect, rgba, depth); }
+  template <class A> void fields(A& a) { a(frame, rects, rgba, depth); }
 };
 // compositor -> master, once its band is done: what the rounds after the
-// first cost (the first is in the casters' UnitDone), per caster and unit
+// first cost (the first is in the casters' WorkDone), per caster and unit
 struct RefinementCost {
   static constexpr Type kType = Type::RefinementCost;
   std::uint64_t frame = 0;
@@ -146,10 +148,10 @@ struct FrameDone {
 
 // master -> front end: how the work went, once every unit is done
 struct CasterReport {
-  int units = 0;
+  int units = 0, assignments = 0;
   std::uint64_t rays = 0, samples = 0;
   double seconds = 0;
-  template <class A> void fields(A& a) { a(units, rays, samples, seconds); }
+  template <class A> void fields(A& a) { a(units, assignments, rays, samples, seconds); }
 };
 struct FrameStats {
   static constexpr Type kType = Type::FrameStats;

@@ -213,7 +213,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
       PipelineStats& p = result.stats;
       p.render.rays = s.rays, p.render.samples = s.samples;
       p.render.samplesSkipped = s.skipped, p.render.raysTerminatedEarly = s.early;
-      for (auto& c : s.casters) p.casters.push_back({c.units, c.rays, c.samples, c.seconds});
+      for (auto& c : s.casters) p.casters.push_back({c.units, c.assignments, c.rays, c.samples, c.seconds});
       p.handedOut = std::move(s.handedOut);
       p.unitCost = std::move(s.unitCost);
       p.unitCaster = std::move(s.unitCaster);
@@ -236,7 +236,8 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
 std::string PipelineStats::toJson() const {
   nlohmann::json casterLoads = nlohmann::json::array();
   for (const auto& c : casters)
-    casterLoads.push_back({{"units", c.units}, {"rays", c.rays}, {"samples", c.samples}, {"seconds", c.seconds}});
+    casterLoads.push_back({{"units", c.units}, {"assignments", c.assignments}, {"rays", c.rays},
+                           {"samples", c.samples}, {"seconds", c.seconds}});
   nlohmann::json j = nlohmann::json::parse(render.toJson());
   j["casters"] = casterLoads;
   j["units"] = units;

@@ -3,19 +3,16 @@
 // bands it covers, each getting its part's colours and depths row by row
 // (msg::RefinedPart): sent by the compositor that refined it (several slabs)
 // or by the caster that sampled it (one slab).
-#include <cstdint>
-
-#include "pipeline/node_map.h"
-#include "pipeline/work_units.h"
+#include "pipeline/band_mail.h"
+#include "pipeline/messages.h"
 #include "sampling/adaptive_square.h"
-#include "transport/transport.h"
 
 namespace vol2 {
 
-// `rect`: the square's samples in the frame's grid (unit `unit`). `square`
-// holds them and its far edge too (the next square's first samples), which
-// is not sent.
-void sendSquareParts(Transport& t, int from, const NodeMap& map, const SampleGrid& grid, std::uint64_t frame,
-                     int unit, const SampleRect& rect, const AdaptiveSquare& square);
+// Adds the square's part in each band to that band's message. `rect`: the
+// square's samples in the frame's grid. `square` holds them and its far edge
+// too (the next square's first samples), which is not sent.
+void addSquareParts(BandMail<msg::RefinedPart>& mail, const SampleGrid& grid, int bands, const SampleRect& rect,
+                    const AdaptiveSquare& square);
 
 }  // namespace vol2

@@ -1,0 +1,39 @@
+#pragma once
+// What a node has for each compositor's band, gathered and sent as one
+// message per band: a caster sends what the units of an assignment give
+// each band together at the assignment's end. Each message wakes a
+// compositor, and a coarse frame's units are small (tens of microseconds of
+// casting), so one message per unit and band cost more than the casting.
+#include <cstddef>
+#include <vector>
+
+#include "pipeline/node_map.h"
+#include "pipeline/wire.h"
+#include "transport/transport.h"
+
+namespace vol2 {
+
+// M: a message with `rects`, the parts it carries (msg::Segments,
+// msg::RefinedPart); `empty` is the message to start each band from.
+template <class M>
+class BandMail {
+ public:
+  BandMail(const NodeMap& map, const M& empty) : map_(map), empty_(empty), to_(std::size_t(map.compositors), empty) {}
+  M& to(int band) { return to_.at(std::size_t(band)); }
+  // Every band's message that carries something, then empty again.
+  void send(Transport& t, int from) {
+    for (int band = 0; band < map_.compositors; ++band) {
+      M& m = to_[std::size_t(band)];
+      if (m.rects.empty()) continue;
+      t.send(from, map_.compositor(band), wire::encode(m));
+      m = empty_;
+    }
+  }
+
+ private:
+  NodeMap map_;
+  M empty_;
+  std::vector<M> to_;
+};
+
+}  // namespace vol2
