@@ -44,6 +44,7 @@ struct CoreEntry {
   bool (*cellActive)(const PreparedFrame&, const TransferTables&, float lo, float hi);
   bool shaded;
   Compositing compositing;
+  bool leapsEmptyBlocks;  // its packets leap by TransferTables::cellEmpty (built only for such cores)
 };
 
 class CoreRegistry {
@@ -65,8 +66,10 @@ struct CoreRegistrar {
     simd::PacketFn (*packetRun)(const simd::Kernels&, bool) = nullptr;
     PacketCastFunction castPacket = nullptr;
     if constexpr (requires { Core::packetRunOf; }) packetRun = &Core::packetRunOf, castPacket = &marchPacket<Core>;
+    bool leaps = false;
+    if constexpr (requires { Core::kLeapsEmptyBlocks; }) leaps = Core::kLeapsEmptyBlocks;
     CoreRegistry::instance().add({name, &marchRay<Core, std::uint8_t>, &marchRay<Core, std::uint16_t>, simdRun,
-                                  packetRun, castPacket, &Core::cellActive, Core::kShaded, Core::kCompositing});
+                                  packetRun, castPacket, &Core::cellActive, Core::kShaded, Core::kCompositing, leaps});
   }
 };
 

@@ -198,7 +198,9 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
         t.cellActive[i] = on ? 1 : 0;
         if (on) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
       }
-  t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
+  // the distance transform is a pass over every cell (3.8 ms at 512^3 per
+  // transfer function): only for the cores whose packets read it
+  if (core.leapsEmptyBlocks) t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
   t.activeBoxClips = lo != glm::ivec3(0) || hi != c.cells - 1;
   // a cell's samples lie in [8c, 8c+8) along each axis
   t.activeLo = glm::vec3(lo * Macrocells::kCell) - 1.0f;

@@ -31,7 +31,7 @@ struct TransferTables {
   std::vector<int> opaqueBins;      // prefix count of bins with opacity > 0
   int opaqueFirst = 0, opaqueLast = -1;  // the first and last such bins (first > last: none)
   std::vector<std::uint8_t> cellActive;  // per macrocell: can a sample inside it contribute?
-  std::vector<std::uint8_t> cellEmpty;   // per macrocell: emptyDistance (0: active)
+  std::vector<std::uint8_t> cellEmpty;   // per macrocell: emptyDistance (0: active); empty unless the core leaps by it
   // the box around the active cells, one voxel wider (index space); clips: it leaves out some cells
   bool activeBoxClips = false;
   glm::vec3 activeLo{0}, activeHi{0};

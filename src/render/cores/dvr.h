@@ -11,6 +11,7 @@ struct DvrCore {
   static constexpr Compositing kCompositing = Compositing::Over;
   static constexpr bool kShaded = false;
   static constexpr bool kNeedsPrevious = false;
+  static constexpr bool kLeapsEmptyBlocks = true;  // its packets read TransferTables::cellEmpty
 
   static bool cellActive(const PreparedFrame& f, const TransferTables& t, float lo, float hi) {
     return t.anyOpaque(f.lutBin(lo), f.lutBin(hi));
