@@ -62,6 +62,7 @@ nlohmann::json describe(const Timing& t, const Volume& v, const RenderOptions& o
           {"mode", o.mode},
           {"size", {o.width, o.height}},
           {"frames", t.ms.size()},
+          {"ms_all", t.ms},  // each frame's, in order: a warm-up or a bimodal machine shows here
           {"threads", threads},
           {"ms_median", t.median()},
           {"ms_min", *std::min_element(t.ms.begin(), t.ms.end())},
