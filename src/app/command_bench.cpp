@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -36,6 +37,18 @@ struct Timing {
     return s[s.size() / 2];
   }
 };
+
+// Untimed frames for half a second before the first timed one: on this
+// 2-core machine a fresh process renders its first half second up to twice
+// as slow (directly and through the pipeline alike; a pause of a second
+// before rendering removes it too), which one warm-up frame does not cover.
+// The peer's timed frames start later still: after its first frame (a
+// quarter of a second on ironProt) and more than a second of start-up.
+void warmUp(const std::function<void()>& frame) {
+  const auto start = std::chrono::steady_clock::now();
+  do frame();
+  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(500));
+}
 
 // `frames` frames after one warm-up frame, the camera orbiting by `step` degrees.
 Timing orbit(Camera camera, int frames, double step,
@@ -144,6 +157,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
   const int from = cl.refine ? cl.refineFrom : 16, to = cl.refine ? cl.refineTo : 1;
   Pipeline pipeline(v, cl.shape);
   Renderer converged(v);
+  warmUp([&] { pipeline.render(cameraFor(cl, v), renderOptionsFor(cl, v, modes.at(0)), from); });
   for (const auto& mode : modes) {
     RenderOptions options = renderOptionsFor(cl, v, mode);
     for (const char* adaptive : {"off", "full", "partial"})
@@ -203,6 +217,13 @@ int runBench(const CommandLine& cl) {
   std::unique_ptr<Pipeline> pipeline;
   if (cl.benchPath != "pipeline") renderer = std::make_unique<Renderer>(v);
   if (cl.benchPath != "direct") pipeline = std::make_unique<Pipeline>(v, cl.shape);
+  if (!modes.empty()) {
+    const RenderOptions first = renderOptionsFor(cl, v, modes.front());
+    warmUp([&] {
+      if (renderer) renderer->render(cameraFor(cl, v), first);
+      if (pipeline) pipeline->render(cameraFor(cl, v), first);
+    });
+  }
   for (const auto& mode : modes) {
     RenderOptions options = renderOptionsFor(cl, v, mode);
     Camera camera = cameraFor(cl, v);
