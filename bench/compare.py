@@ -16,9 +16,11 @@ For each case (volume, mode) both renderers get
     white; the peer's fixed mapper has no iso blend, so its iso is emulated (composite with
     an opacity step at the value, shaded);
   * a sample step of 1 voxel (smallest spacing), 512x512 pixels, the same number of threads;
-  * the same orbit: 5 degrees per frame about the view-up.  The peer renders 10 frames
-    (azimuth 0..45) and takes the median of frames 2..10; VOL2's bench renders one untimed
-    warm-up frame plus `--frames 9`, i.e. the same 10 views, and the median of the same nine.
+  * the same orbit: 5 degrees per frame about the view-up.  VOL2's bench renders untimed
+    frames along the orbit for half a second (a fresh process here renders its first half
+    second up to twice as slow), then `--frames 9` timed ones, and reports how many were
+    untimed (K); the peer then renders K + 9 frames of the same orbit and its median is over
+    the last nine: the same nine views, each renderer after K frames of its own.
 
 Mode mapping: dvr = composite, dvr-shaded = composite-shaded, mip = mip, iso = iso (emulated
 on the peer).  Timings are interleaved (VOL2 then VTK per case) and the whole set of cases
@@ -387,11 +389,14 @@ class Case:
         j["wall_s"] = wall
         return j
 
-    def time_peer(self, rnd):
+    def time_peer(self, rnd, warm):
+        """The peer over VOL2's views: `warm` untimed frames (its first among them), as VOL2 had, then
+        the same timed ones; the median is over those."""
         if "peer_unavailable" in self.rec:
             return None
         load = os.getloadavg()[0]
-        rc, out, err, wall = run(self.peer_common(1, self.a.frames), 900)
+        timed = self.a.frames - 1
+        rc, out, err, wall = run(self.peer_common(1, warm + timed), 900)
         m = re.search(r"^frames=(\d+) median_s=([0-9.]+) fps=([0-9.inf]+) first_frame_s=([0-9.]+)"
                       r" min_s=([0-9.]+) max_s=([0-9.]+)", out, re.M)
         if rc != 0 or not m:
@@ -399,11 +404,14 @@ class Case:
             if rnd == 0:
                 self.rec["peer_unavailable"] = last_lines(err + out, 1)
             return None
-        frames = [float(x) for x in re.findall(r"^frame \d+ azimuth=[-0-9.]+ render_s=([0-9.]+)", out, re.M)]
-        return {"frames": int(m.group(1)), "ms_median": 1000 * float(m.group(2)),
-                "first_frame_ms": 1000 * float(m.group(4)), "ms_min": 1000 * float(m.group(5)),
-                "ms_max": 1000 * float(m.group(6)), "frame_ms": [1000 * f for f in frames],
-                "load1_before": load, "wall_s": wall}
+        frames = [1000 * float(x) for x in re.findall(r"^frame \d+ azimuth=[-0-9.]+ render_s=([0-9.]+)", out, re.M)]
+        kept = frames[warm:warm + timed]
+        if len(kept) != timed:
+            self.rec["errors"].append("round %d VTK peer gave %d frames, %d wanted" % (rnd, len(frames), warm + timed))
+            return None
+        return {"frames": timed, "warmup_frames": warm, "ms_median": statistics.median(kept),
+                "first_frame_ms": 1000 * float(m.group(4)), "ms_min": min(kept), "ms_max": max(kept),
+                "frame_ms": frames, "load1_before": load, "wall_s": wall}
 
     def time_to_quality(self):
         """`vol2 bench --levels --refine 16:1` through the pipeline: the quickest level (any sampling)
@@ -548,6 +556,7 @@ def scaling(a):
         rc, o, err, _ = run([a.vol2, "bench"] + common + ["--view", cam, "--frames", str(a.scale_frames - 1),
                                                           "--orbit-step", str(a.orbit_step)], 1800)
         js = [json.loads(l) for l in o.splitlines() if l.startswith("{")] if rc == 0 else []
+        warm, timed = (js[-1]["warmup_frames"] if js else 1), a.scale_frames - 1
         if js:
             rec["vol2_ms"] = js[-1]["ms_median"]  # through the pipeline, as in the main table
             rec["vol2_peak_rss_mib"] = js[-1].get("peak_rss_mib")
@@ -557,11 +566,11 @@ def scaling(a):
             rec["error"] = "vol2 bench failed: " + last_lines(err)
         rc, o, err, _ = run(["/usr/bin/python3", PEER] + pin + [
             "--mapper", "fixed", "--mode", "composite", "--sample-distance", "1", "--threads", str(a.threads),
-            "--size", str(size), str(size), "--frames", str(a.scale_frames), "--step", str(a.orbit_step),
+            "--size", str(size), str(size), "--frames", str(warm + timed), "--step", str(a.orbit_step),
             "--view", cam], 1800)
-        m = re.search(r"^frames=(\d+) median_s=([0-9.]+)", o, re.M)
-        if m:
-            rec["vtk_ms"] = 1000 * float(m.group(2))
+        frames = [1000 * float(x) for x in re.findall(r"^frame \d+ azimuth=[-0-9.]+ render_s=([0-9.]+)", o, re.M)]
+        if len(frames) == warm + timed:  # the same views as VOL2's timed frames, after as many untimed
+            rec["vtk_ms"] = statistics.median(frames[warm:])
         else:
             rec["vtk_error"] = last_lines(err + o)
         rec["load1"] = os.getloadavg()[0]
@@ -682,7 +691,7 @@ def main():
                 continue
             log("round %d/%d %s (load %.2f)" % (rnd + 1, a.rounds, c.tag, os.getloadavg()[0]))
             v = c.time_vol2(rnd)
-            t = c.time_peer(rnd)
+            t = c.time_peer(rnd, v["warmup_frames"] if v else 1)
             c.rec["rounds"].append({"round": rnd, "vol2": v, "vtk": t})
     if not a.no_ttq:
         for c in work:

@@ -31,6 +31,7 @@ struct Timing {
   std::vector<double> ms;
   RenderStats total;
   std::size_t bytes = 0;
+  int warmUpFrames = 0;  // untimed, before ms
   double median() const {
     std::vector<double> s = ms;
     std::sort(s.begin(), s.end());
@@ -38,28 +39,34 @@ struct Timing {
   }
 };
 
-// Untimed frames for half a second before the first timed one: on this
-// 2-core machine a fresh process renders its first half second up to twice
-// as slow (directly and through the pipeline alike; a pause of a second
+// A fresh process on this 2-core machine renders its first half second up to
+// twice as slow (directly and through the pipeline alike; a pause of a second
 // before rendering removes it too), which one warm-up frame does not cover.
-// The peer's timed frames start later still: after its first frame (a
-// quarter of a second on ironProt) and more than a second of start-up.
+constexpr std::chrono::milliseconds kWarmUp{500};
+
 void warmUp(const std::function<void()>& frame) {
   const auto start = std::chrono::steady_clock::now();
   do frame();
-  while (std::chrono::steady_clock::now() - start < std::chrono::milliseconds(500));
+  while (std::chrono::steady_clock::now() - start < kWarmUp);
 }
 
-// `frames` frames after one warm-up frame, the camera orbiting by `step` degrees.
+// `frames` timed frames, the camera orbiting by `step` degrees, after
+// untimed ones along the same orbit: one, or with `warm` as many as fill
+// kWarmUp (Timing::warmUpFrames says how many, so that the peer can be timed
+// on the same views after as many of its own).
 Timing orbit(Camera camera, int frames, double step,
-             const std::function<void(const Camera&, RenderStats&, std::size_t&)>& frame) {
+             const std::function<void(const Camera&, RenderStats&, std::size_t&)>& frame, bool warm = false) {
   Timing t;
-  for (int f = 0; f <= frames; ++f) {
+  const auto start = std::chrono::steady_clock::now();
+  for (int f = 0; t.ms.size() < std::size_t(frames); ++f) {
     if (f > 0) camera.azimuth(step);
     RenderStats s;
     std::size_t bytes = 0;
     frame(camera, s, bytes);
-    if (f == 0) continue;
+    if (t.ms.empty() && (f == 0 || (warm && std::chrono::steady_clock::now() - start < kWarmUp))) {
+      ++t.warmUpFrames;
+      continue;
+    }
     t.ms.push_back(s.seconds * 1000);
     t.total += s;
     t.total.seconds += s.seconds;
@@ -76,6 +83,7 @@ nlohmann::json describe(const Timing& t, const Volume& v, const RenderOptions& o
           {"size", {o.width, o.height}},
           {"frames", t.ms.size()},
           {"ms_all", t.ms},  // each frame's, in order: a warm-up or a bimodal machine shows here
+          {"warmup_frames", t.warmUpFrames},
           {"threads", threads},
           {"ms_median", t.median()},
           {"ms_min", *std::min_element(t.ms.begin(), t.ms.end())},
@@ -217,20 +225,13 @@ int runBench(const CommandLine& cl) {
   std::unique_ptr<Pipeline> pipeline;
   if (cl.benchPath != "pipeline") renderer = std::make_unique<Renderer>(v);
   if (cl.benchPath != "direct") pipeline = std::make_unique<Pipeline>(v, cl.shape);
-  if (!modes.empty()) {
-    const RenderOptions first = renderOptionsFor(cl, v, modes.front());
-    warmUp([&] {
-      if (renderer) renderer->render(cameraFor(cl, v), first);
-      if (pipeline) pipeline->render(cameraFor(cl, v), first);
-    });
-  }
   for (const auto& mode : modes) {
     RenderOptions options = renderOptionsFor(cl, v, mode);
     Camera camera = cameraFor(cl, v);
     if (renderer) {
       Timing t = orbit(camera, cl.frames, cl.orbitStep, [&](const Camera& c, RenderStats& s, std::size_t&) {
         renderer->render(c, options, &s);
-      });
+      }, true);
       nlohmann::json j = describe(t, v, options, threads);
       j["bench"] = "frame";
       j["path"] = "direct";
@@ -244,7 +245,7 @@ int runBench(const CommandLine& cl) {
         s = f.stats.render;
         bytes = f.stats.bytesSent;
         stages = nlohmann::json::parse(f.stats.toJson())["bytes_by_stage"];  // alike from frame to frame
-      });
+      }, true);
       nlohmann::json j = describe(t, v, options, threads);
       const PipelineShape& shape = pipeline->shape();
       j["bench"] = "frame";
