@@ -35,7 +35,9 @@ class Caster {
         case msg::Type::FrameBegin: begin(msg::decode<msg::FrameBegin>(e.bytes).spec); break;
         case msg::Type::WorkAssign: {
           auto a = msg::decode<msg::WorkAssign>(e.bytes);
-          if (!a.units.empty() && a.frame == spec_.frame) cast(a.units);
+          if (a.frame != spec_.frame) break;
+          if (a.units.empty()) sendMail();  // no more work in this frame
+          else cast(a.units);
           break;
         }
         case msg::Type::CastPositions: {
@@ -70,26 +72,34 @@ class Caster {
     grid_ = SampleGrid::of(spec);
     frame_.reset();
     if (!spec.bypassed(Stage::Casters)) frame_.emplace(renderer_->prepare(spec.camera, spec.options));
+    // what an abandoned frame left unsent is dropped with it
+    segments_.emplace(map_, msg::Segments{spec.frame, slab_, {}, {}});
+    squares_.emplace(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
+    unsentSamples_ = 0;
     t_.send(node_, NodeMap::kMaster, wire::encode(msg::WorkRequest{spec.frame, slab_}));
   }
 
-  // The units in order, what they give each band sent once they are all
-  // cast (BandMail), then their costs to the master.
+  // The units in order, then their costs to the master. What they give each
+  // band is gathered (BandMail) and sent once it holds kMailSamples or the
+  // frame has no more work for this caster: each message wakes a compositor,
+  // which on a machine with few cores takes the time from the casters.
   void cast(const std::vector<std::int32_t>& units) {
-    BandMail<msg::Segments> segments(map_, msg::Segments{spec_.frame, slab_, {}, {}});
-    BandMail<msg::RefinedPart> squares(map_, msg::RefinedPart{spec_.frame, {}, {}, {}});
     msg::WorkDone done{spec_.frame, slab_, {}, {}};
     for (int unit : units) {
       done.units.push_back(unit);
-      done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit)
-                                                                  : cast(unit, segments, squares));
+      done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit) : cast(unit));
     }
-    segments.send(t_, node_);
-    squares.send(t_, node_);
+    if (unsentSamples_ >= kMailSamples) sendMail();
     t_.send(node_, NodeMap::kMaster, wire::encode(done));
   }
 
-  msg::CastCost cast(int unit, BandMail<msg::Segments>& segments, BandMail<msg::RefinedPart>& squares) {
+  void sendMail() {
+    if (segments_) segments_->send(t_, node_);
+    if (squares_) squares_->send(t_, node_);
+    unsentSamples_ = 0;
+  }
+
+  msg::CastCost cast(int unit) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     enterUnit(rect);
@@ -97,10 +107,12 @@ class Caster {
     std::uint64_t rays = 0;
     if (spec_.deliversSquares(map_.slabs)) {
       const AdaptiveSquare square = sampleAdaptively(rect, stats);
-      addSquareParts(squares, grid_, map_.compositors, rect, square);
+      addSquareParts(*squares_, grid_, map_.compositors, rect, square);
       rays = std::uint64_t(square.raysCast);
+      unsentSamples_ += std::size_t(rect.count());
     } else {
-      rays = castSegments(rect, stats, segments);
+      rays = castSegments(rect, stats, *segments_);
+      unsentSamples_ += rays;
     }
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     return {std::chrono::duration<double>(Clock::now() - t0).count(), frame_ ? rays : 0, stats.samples,
@@ -211,6 +223,10 @@ class Caster {
   std::vector<SampleRect> units_;
   SampleGrid grid_;
   std::optional<Frame> frame_;
+  static constexpr std::size_t kMailSamples = 16384;  // 512 KB of segments: four full-resolution squares
+  std::optional<BandMail<msg::Segments>> segments_;
+  std::optional<BandMail<msg::RefinedPart>> squares_;
+  std::size_t unsentSamples_ = 0;
   std::vector<std::uint32_t> unitTriangles_;
 };
 
