@@ -44,6 +44,7 @@ struct Timing {
 // before rendering removes it too), which one warm-up frame does not cover.
 constexpr std::chrono::milliseconds kWarmUp{500};
 
+// (The levels table: untimed frames of the first level before its levels.)
 void warmUp(const std::function<void()>& frame) {
   const auto start = std::chrono::steady_clock::now();
   do frame();

@@ -1,9 +1,10 @@
 #pragma once
 // What a node has for each compositor's band, gathered and sent as one
-// message per band: a caster sends what the units of an assignment give
-// each band together at the assignment's end. Each message wakes a
-// compositor, and a coarse frame's units are small (tens of microseconds of
-// casting), so one message per unit and band cost more than the casting.
+// message per band: a caster gathers what its units give each band and sends
+// it once it holds enough or the frame has no more work for it. Each message
+// wakes a compositor, and a coarse frame's units are small (tens of
+// microseconds of casting), so one message per unit and band cost more than
+// the casting.
 #include <cstddef>
 #include <vector>
 

@@ -94,6 +94,7 @@ class Master {
     double left = 0;
     for (int u : q) left += lastCost_[std::size_t(u)];
     const int casters = (map_.casters - slab - 1) / map_.slabs + 1;
+    // (a unit's cost adds up its slabs')
     const double most = std::min(kAssignmentSeconds * map_.slabs, left / (2.0 * casters));
     double taken = 0;
     do {

@@ -50,7 +50,7 @@ struct WorkAssign {
 
 // caster -> compositor: the ray segments of one slab for the samples this
 // frame casts in parts of units inside the compositor's band: each of
-// `rects` row by row, one rect after the other (the parts of one assignment)
+// `rects` row by row, one rect after the other (the parts of several units)
 struct Segments {
   static constexpr Type kType = Type::Segments;
   std::uint64_t frame = 0;
@@ -102,7 +102,7 @@ struct CastPositions {
 // refiner (or, with one slab, the square's caster: FrameSpec::deliversSquares)
 // -> the compositor of each band a square covers: its finished samples there
 // (every sample of each of `rects`, row by row, one rect after the other:
-// the parts of the squares of one assignment, or of one refined square)
+// the parts of several squares, or of one refined square)
 struct RefinedPart {
   static constexpr Type kType = Type::RefinedPart;
   std::uint64_t frame = 0;
