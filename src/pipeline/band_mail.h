@@ -21,6 +21,14 @@ class BandMail {
  public:
   BandMail(const NodeMap& map, const M& empty) : map_(map), empty_(empty), to_(std::size_t(map.compositors), empty) {}
   M& to(int band) { return to_.at(std::size_t(band)); }
+  int bands() const { return map_.compositors; }
+  // the sample positions its parts cover, over every band (what it would send)
+  std::size_t positions() const {
+    std::size_t n = 0;
+    for (const M& m : to_)
+      for (const auto& r : m.rects) n += std::size_t(r.count());
+    return n;
+  }
   // Every band's message that carries something, then empty again.
   void send(Transport& t, int from) {
     for (int band = 0; band < map_.compositors; ++band) {

@@ -75,12 +75,11 @@ class Caster {
     // what an abandoned frame left unsent is dropped with it
     segments_.emplace(map_, msg::Segments{spec.frame, slab_, {}, {}});
     squares_.emplace(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
-    unsentSamples_ = 0;
     t_.send(node_, NodeMap::kMaster, wire::encode(msg::WorkRequest{spec.frame, slab_}));
   }
 
   // The units in order, then their costs to the master. What they give each
-  // band is gathered (BandMail) and sent once it holds kMailSamples or the
+  // band is gathered (BandMail) and sent once it covers kMailSamples or the
   // frame has no more work for this caster: each message wakes a compositor,
   // which on a machine with few cores takes the time from the casters.
   void cast(const std::vector<std::int32_t>& units) {
@@ -89,14 +88,13 @@ class Caster {
       done.units.push_back(unit);
       done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit) : cast(unit));
     }
-    if (unsentSamples_ >= kMailSamples) sendMail();
+    if (segments_->positions() + squares_->positions() >= kMailSamples) sendMail();
     t_.send(node_, NodeMap::kMaster, wire::encode(done));
   }
 
   void sendMail() {
     if (segments_) segments_->send(t_, node_);
     if (squares_) squares_->send(t_, node_);
-    unsentSamples_ = 0;
   }
 
   msg::CastCost cast(int unit) {
@@ -107,12 +105,10 @@ class Caster {
     std::uint64_t rays = 0;
     if (spec_.deliversSquares(map_.slabs)) {
       const AdaptiveSquare square = sampleAdaptively(rect, stats);
-      addSquareParts(*squares_, grid_, map_.compositors, rect, square);
+      addSquareParts(*squares_, grid_, rect, square);
       rays = std::uint64_t(square.raysCast);
-      unsentSamples_ += std::size_t(rect.count());
     } else {
       rays = castSegments(rect, stats, *segments_);
-      unsentSamples_ += rays;
     }
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     return {std::chrono::duration<double>(Clock::now() - t0).count(), frame_ ? rays : 0, stats.samples,
@@ -226,7 +222,6 @@ class Caster {
   static constexpr std::size_t kMailSamples = 16384;  // 512 KB of segments: four full-resolution squares
   std::optional<BandMail<msg::Segments>> segments_;
   std::optional<BandMail<msg::RefinedPart>> squares_;
-  std::size_t unsentSamples_ = 0;
   std::vector<std::uint32_t> unitTriangles_;
 };
 

@@ -141,7 +141,7 @@ class Compositor {
     ++r.round;
     if (r.refinement.complete()) {
       BandMail<msg::RefinedPart> mail(map_, msg::RefinedPart{spec_.frame, {}, {}, {}});
-      addSquareParts(mail, grid_, map_.compositors, units_.at(std::size_t(m.unit)), r.refinement.square());
+      addSquareParts(mail, grid_, units_.at(std::size_t(m.unit)), r.refinement.square());
       mail.send(t_, node_);
       refining_.erase(it);
       return;

@@ -57,6 +57,7 @@ class Master {
     if (spec.balance == Balance::Squares && !spec.bypassed(Stage::Master))
       std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return lastCost_[a] > lastCost_[b]; });
     queues_.assign(map_.slabs, std::deque<int>(order.begin(), order.end()));
+    queuedCost_.assign(map_.slabs, std::accumulate(lastCost_.begin(), lastCost_.end(), 0.0));
     outstanding_ = units * map_.slabs;
     // with adaptive sampling on the compositors, each reports what its later rounds cost
     refinementReports_ = spec.refinesOnCompositors(map_.slabs) ? map_.compositors : 0;
@@ -91,8 +92,7 @@ class Master {
     auto& q = queues_.at(std::size_t(slab));
     std::vector<std::int32_t> units;
     if (q.empty()) return units;
-    double left = 0;
-    for (int u : q) left += lastCost_[std::size_t(u)];
+    double& left = queuedCost_.at(std::size_t(slab));
     const int casters = (map_.casters - slab - 1) / map_.slabs + 1;
     // (a unit's cost adds up its slabs')
     const double most = std::min(kAssignmentSeconds * map_.slabs, left / (2.0 * casters));
@@ -102,6 +102,7 @@ class Master {
       units.push_back(q.front());
       q.pop_front();
     } while (!q.empty() && lastCost_[std::size_t(q.front())] > 0 && taken + lastCost_[std::size_t(q.front())] <= most);
+    left -= taken;
     return units;
   }
 
@@ -149,6 +150,7 @@ class Master {
   NodeMap map_;
   FrameSpec spec_;
   std::vector<std::deque<int>> queues_;  // per slab
+  std::vector<double> queuedCost_;       // per slab: the last frame's cost of the units still queued
   std::vector<double> lastCost_;
   int outstanding_ = 0;
   int refinementReports_ = 0;

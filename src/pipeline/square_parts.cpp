@@ -2,10 +2,10 @@
 
 namespace vol2 {
 
-void addSquareParts(BandMail<msg::RefinedPart>& mail, const SampleGrid& grid, int bands, const SampleRect& rect,
+void addSquareParts(BandMail<msg::RefinedPart>& mail, const SampleGrid& grid, const SampleRect& rect,
                     const AdaptiveSquare& square) {
-  for (int band = 0; band < bands; ++band) {
-    const SampleRect part = rect.intersect(bandRect(grid, band, bands));
+  for (int band = 0; band < mail.bands(); ++band) {
+    const SampleRect part = rect.intersect(bandRect(grid, band, mail.bands()));
     if (part.empty()) continue;
     msg::RefinedPart& out = mail.to(band);
     out.rects.push_back(part);

@@ -12,7 +12,7 @@ namespace vol2 {
 // Adds the square's part in each band to that band's message. `rect`: the
 // square's samples in the frame's grid. `square` holds them and its far edge
 // too (the next square's first samples), which is not sent.
-void addSquareParts(BandMail<msg::RefinedPart>& mail, const SampleGrid& grid, int bands, const SampleRect& rect,
+void addSquareParts(BandMail<msg::RefinedPart>& mail, const SampleGrid& grid, const SampleRect& rect,
                     const AdaptiveSquare& square);
 
 }  // namespace vol2
