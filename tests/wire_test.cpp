@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/messages.h"
+#include "transport/in_process_transport.h"
 
 namespace {
 
@@ -85,6 +86,36 @@ TEST(Wire, PartialOrWrongMessagesAreRefused) {
   std::memcpy(lying.data() + lying.size() - sizeof huge, &huge, sizeof huge);
   EXPECT_THROW(msg::decode<msg::Segments>(lying), std::runtime_error);
   EXPECT_THROW(msg::typeOf(Bytes{}), std::runtime_error);
+}
+
+// Within one process a message is handed over whole: the receiver gets the
+// sender's arrays themselves (no copy), the type reads as the encoding's,
+// the transport counts the bytes the encoding would take, and opening it as
+// another type is refused as a wrong encoding would be.
+TEST(Wire, APostedMessageArrivesWholeAndCountsItsEncoding) {
+  InProcessTransport t(3);
+  msg::BandDone m{4, 1, {0, 0, 8, 2}, std::vector<glm::vec4>(16, glm::vec4(0.5f)), std::vector<float>(16, 2.0f)};
+  const std::size_t encoded = wire::encode(m).size();
+  const glm::vec4* samples = m.rgba.data();
+  msg::post(t, 2, 0, std::move(m));
+  EXPECT_EQ(t.bytesSent(), encoded);
+  EXPECT_EQ(t.bytesSentBy(2), encoded);
+  Envelope e = t.receive(0);
+  EXPECT_EQ(e.from, 2);
+  EXPECT_TRUE(e.bytes.empty());
+  ASSERT_EQ(msg::typeOf(e), msg::Type::BandDone);
+  msg::BandDone r = msg::open<msg::BandDone>(e);
+  EXPECT_EQ(r.rgba.data(), samples);
+  EXPECT_EQ(r.band, 1);
+  EXPECT_EQ(r.depth, std::vector<float>(16, 2.0f));
+
+  msg::post(t, 1, 0, msg::WorkRequest{9, 0});
+  Envelope wrong = t.receive(0);
+  EXPECT_THROW(msg::open<msg::Segments>(wrong), std::runtime_error);
+  // bytes still arrive as bytes
+  t.send(1, 0, wire::encode(msg::WorkRequest{10, 1}));
+  Envelope bytes = t.receive(0);
+  EXPECT_EQ(msg::open<msg::WorkRequest>(bytes).frame, 10u);
 }
 
 }  // namespace

@@ -9,8 +9,7 @@
 #include <vector>
 
 #include "pipeline/node_map.h"
-#include "pipeline/wire.h"
-#include "transport/transport.h"
+#include "pipeline/messages.h"
 
 namespace vol2 {
 
@@ -34,7 +33,7 @@ class BandMail {
     for (int band = 0; band < map_.compositors; ++band) {
       M& m = to_[std::size_t(band)];
       if (m.rects.empty()) continue;
-      t.send(from, map_.compositor(band), wire::encode(m));
+      msg::post(t, from, map_.compositor(band), std::move(m));
       m = empty_;
     }
   }

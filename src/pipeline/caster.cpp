@@ -31,21 +31,21 @@ class Caster {
   void run() {
     for (;;) {
       Envelope e = t_.receive(node_);
-      switch (msg::typeOf(e.bytes)) {
-        case msg::Type::FrameBegin: begin(msg::decode<msg::FrameBegin>(e.bytes).spec); break;
+      switch (msg::typeOf(e)) {
+        case msg::Type::FrameBegin: begin(msg::open<msg::FrameBegin>(e).spec); break;
         case msg::Type::WorkAssign: {
-          auto a = msg::decode<msg::WorkAssign>(e.bytes);
+          auto a = msg::open<msg::WorkAssign>(e);
           if (a.frame != spec_.frame) break;
           if (a.units.empty()) sendMail();  // no more work in this frame
           else cast(a.units);
           break;
         }
         case msg::Type::CastPositions: {
-          auto c = msg::decode<msg::CastPositions>(e.bytes);
+          auto c = msg::open<msg::CastPositions>(e);
           if (c.frame == spec_.frame) castRound(e.from, c.unit, c.round, c.positions);
           break;
         }
-        case msg::Type::VolumeUpdate: takeNewData(msg::decode<msg::VolumeUpdate>(e.bytes)); break;
+        case msg::Type::VolumeUpdate: takeNewData(msg::open<msg::VolumeUpdate>(e)); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -75,7 +75,7 @@ class Caster {
     // what an abandoned frame left unsent is dropped with it
     segments_.emplace(map_, msg::Segments{spec.frame, slab_, {}, {}});
     squares_.emplace(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
-    t_.send(node_, NodeMap::kMaster, wire::encode(msg::WorkRequest{spec.frame, slab_}));
+    msg::post(t_, node_, NodeMap::kMaster, msg::WorkRequest{spec.frame, slab_});
   }
 
   // The units in order, then their costs to the master. What they give each
@@ -89,7 +89,7 @@ class Caster {
       done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit) : cast(unit));
     }
     if (segments_->positions() + squares_->positions() >= kMailSamples) sendMail();
-    t_.send(node_, NodeMap::kMaster, wire::encode(done));
+    msg::post(t_, node_, NodeMap::kMaster, std::move(done));
   }
 
   void sendMail() {
@@ -196,8 +196,9 @@ class Caster {
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     out.cost = {std::chrono::duration<double>(Clock::now() - t0).count(), out.segments.size(), stats.samples,
                 stats.samplesSkipped, stats.raysTerminatedEarly};
-    t_.send(node_, refiner, wire::encode(out));
-    return out.cost;
+    const msg::CastCost cost = out.cost;
+    msg::post(t_, node_, refiner, std::move(out));
+    return cost;
   }
 
   // The triangles that rays of a unit can hit (paper §5: each caster tests

@@ -28,11 +28,11 @@ class Compositor {
   void run() {
     for (;;) {
       Envelope e = t_.receive(node_);
-      switch (msg::typeOf(e.bytes)) {
-        case msg::Type::FrameBegin: begin(msg::decode<msg::FrameBegin>(e.bytes).spec); break;
-        case msg::Type::Segments: take(msg::decode<msg::Segments>(e.bytes)); break;
-        case msg::Type::SquareRound: refine(e.from, msg::decode<msg::SquareRound>(e.bytes)); break;
-        case msg::Type::RefinedPart: take(msg::decode<msg::RefinedPart>(e.bytes)); break;
+      switch (msg::typeOf(e)) {
+        case msg::Type::FrameBegin: begin(msg::open<msg::FrameBegin>(e).spec); break;
+        case msg::Type::Segments: take(msg::open<msg::Segments>(e)); break;
+        case msg::Type::SquareRound: refine(e.from, msg::open<msg::SquareRound>(e)); break;
+        case msg::Type::RefinedPart: take(msg::open<msg::RefinedPart>(e)); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -181,7 +181,7 @@ class Compositor {
 
   void finish() {
     auto t0 = Clock::now();
-    if (spec_.refinesOnCompositors(map_.slabs)) t_.send(node_, NodeMap::kMaster, wire::encode(refinementCost_));
+    if (spec_.refinesOnCompositors(map_.slabs)) msg::post(t_, node_, NodeMap::kMaster, refinementCost_);
     // segments kept (several slabs, or this stage by-passed) are composited now, unless by-passed
     if (!parts_.empty() && !spec_.bypassed(Stage::Compositors)) compositeParts();
     msg::BandDone out{spec_.frame, band_, rect_, {}, {}};
@@ -193,7 +193,7 @@ class Compositor {
         out.depth.push_back(depth_[at]);
       }
     out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    t_.send(node_, NodeMap::kResampler, wire::encode(out));
+    msg::post(t_, node_, NodeMap::kResampler, std::move(out));
   }
 
   // several slabs: each sample this frame casts, from its slabs' segments front to back

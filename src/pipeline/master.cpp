@@ -20,26 +20,26 @@ class Master {
   void run() {
     for (;;) {
       Envelope e = t_.receive(NodeMap::kMaster);
-      switch (msg::typeOf(e.bytes)) {
-        case msg::Type::RenderRequest: begin(msg::decode<msg::RenderRequest>(e.bytes).spec); break;
+      switch (msg::typeOf(e)) {
+        case msg::Type::RenderRequest: begin(msg::open<msg::RenderRequest>(e).spec); break;
         case msg::Type::WorkRequest: {
           // a caster's first two assignments: from then on it finds the next
           // one queued when it reports one done, instead of idling for the
           // answer (a round trip and two wake-ups per assignment)
-          const int slab = msg::decode<msg::WorkRequest>(e.bytes).slab;
+          const int slab = msg::open<msg::WorkRequest>(e).slab;
           handOut(e.from, slab);
           if (!queues_.at(slab).empty()) handOut(e.from, slab);
           break;
         }
         case msg::Type::WorkDone: {
-          auto d = msg::decode<msg::WorkDone>(e.bytes);
+          auto d = msg::open<msg::WorkDone>(e);
           record(e.from, d);
           handOut(e.from, d.slab);
           break;
         }
-        case msg::Type::RefinementCost: record(msg::decode<msg::RefinementCost>(e.bytes)); break;
+        case msg::Type::RefinementCost: record(msg::open<msg::RefinementCost>(e)); break;
         case msg::Type::Shutdown:
-          for (int n = 2; n < map_.count(); ++n) t_.send(NodeMap::kMaster, n, wire::encode(msg::Shutdown{}));
+          for (int n = 2; n < map_.count(); ++n) msg::post(t_, NodeMap::kMaster, n, msg::Shutdown{});
           return;
         default: break;
       }
@@ -78,7 +78,7 @@ class Master {
     auto& handed = stats_.handedOut[std::size_t(slab)];
     handed.insert(handed.end(), a.units.begin(), a.units.end());
     if (!a.units.empty() && !spec_.bypassed(Stage::Master)) ++stats_.casters.at(map_.casterIndex(node)).assignments;
-    t_.send(NodeMap::kMaster, node, wire::encode(a));
+    msg::post(t_, NodeMap::kMaster, node, std::move(a));
   }
 
   // The next units of the slab's queue for one caster. Units whose last
@@ -141,7 +141,7 @@ class Master {
 
   void finish() {
     lastCost_ = stats_.unitCost;  // 0th-order prediction of the next frame's costs
-    t_.send(NodeMap::kMaster, NodeMap::kFrontEnd, wire::encode(stats_));
+    msg::post(t_, NodeMap::kMaster, NodeMap::kFrontEnd, stats_);
   }
 
   static constexpr double kAssignmentSeconds = 0.5e-3;  // of one slab's casting

@@ -1,7 +1,9 @@
 #pragma once
 // The messages the pipeline's nodes exchange. Each is a plain value with a
-// type tag and its field list (see wire.h); all of them travel as bytes.
+// type tag and its field list (see wire.h); they travel as bytes, or within
+// one process as they are (msg::post).
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "pipeline/frame_spec.h"
@@ -232,6 +234,40 @@ template <class M> M decode(const Bytes& b) {
   r(t, m);
   if (t != M::kType || !r.atEnd()) throw std::runtime_error("malformed message");
   return m;
+}
+
+// A message handed over in its typed form (see Letter).
+template <class M>
+class Posted : public Letter {
+ public:
+  explicit Posted(M m) : m_(std::move(m)) {}
+  std::uint8_t type() const override { return std::uint8_t(M::kType); }
+  std::size_t size() const override {
+    wire::Writer counting(true);
+    counting(M::kType, m_);
+    return counting.size();
+  }
+  Bytes encode() const override { return wire::encode(m_); }
+  M take() { return std::move(m_); }
+
+ private:
+  M m_;
+};
+
+// Sends one message to one node; the same encoded bytes for several nodes
+// go with Transport::send.
+template <class M> void post(Transport& t, int from, int to, M m) {
+  t.post(from, to, std::make_unique<Posted<M>>(std::move(m)));
+}
+
+inline Type typeOf(const Envelope& e) { return e.letter ? Type(e.letter->type()) : typeOf(e.bytes); }
+
+// The message in an envelope, whether it came as bytes or as a letter.
+template <class M> M open(Envelope& e) {
+  if (!e.letter) return decode<M>(e.bytes);
+  auto* posted = dynamic_cast<Posted<M>*>(e.letter.get());
+  if (!posted) throw std::runtime_error("malformed message");
+  return posted->take();
 }
 
 }  // namespace vol2::msg

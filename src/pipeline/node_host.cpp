@@ -33,7 +33,7 @@ template <class Body> void NodeHost::start(int node, Body body) {
     try {
       body();
     } catch (const std::exception& e) {
-      transport_.send(node, NodeMap::kFrontEnd, wire::encode(msg::Error{node, e.what()}));
+      msg::post(transport_, node, NodeMap::kFrontEnd, msg::Error{node, e.what()});
     }
   });
 }

@@ -50,7 +50,7 @@ struct Pipeline::Impl {
   }
 
   ~Impl() {
-    transport->send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::Shutdown{}));
+    msg::post(*transport, NodeMap::kFrontEnd, NodeMap::kMaster, msg::Shutdown{});
     nodes.reset();  // the master passes Shutdown on to every node
     transport.reset();
   }
@@ -130,7 +130,7 @@ void Pipeline::update(const Volume& volume) {
   for (const Slab& slab : slabs) perSlab.push_back(wire::encode(updateFor(volume, slab)));
   for (int c = 0; c < map.casters; ++c)
     impl_->transport->send(NodeMap::kFrontEnd, map.caster(c), perSlab[std::size_t(map.slabOf(c))]);
-  impl_->transport->send(NodeMap::kFrontEnd, NodeMap::kFrontEnd, wire::encode(msg::Preempt{}));
+  msg::post(*impl_->transport, NodeMap::kFrontEnd, NodeMap::kFrontEnd, msg::Preempt{});
 }
 
 FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options, int spacing) {
@@ -179,15 +179,15 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   if (spec.adaptive) spec.reuseSpacing = 0, spec.partialPhases = 1, spec.partialPhase = 0;
   spec.balance = spec.adaptive ? Balance::Squares : impl_->shape.balance;  // adaptive sampling needs squares
   spec.bypass = impl_->shape.bypass;
-  impl_->transport->send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::RenderRequest{spec}));
+  msg::post(*impl_->transport, NodeMap::kFrontEnd, NodeMap::kMaster, msg::RenderRequest{spec});
 
   FrameResult result;
   result.request = request;
   bool haveImage = false, haveStats = false;
   while (!haveImage || !haveStats) {
     Envelope e = impl_->transport->receive(NodeMap::kFrontEnd);
-    if (msg::typeOf(e.bytes) == msg::Type::FrameDone) {
-      auto d = msg::decode<msg::FrameDone>(e.bytes);
+    if (msg::typeOf(e) == msg::Type::FrameDone) {
+      auto d = msg::open<msg::FrameDone>(e);
       if (d.frame != spec.frame) continue;
       result.image.width = d.width, result.image.height = d.height;
       result.image.rgba = std::move(d.rgba);
@@ -195,7 +195,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
       result.stats.compositeSeconds = d.compositeSeconds;
       result.stats.resampleSeconds = d.resampleSeconds;
       haveImage = true;
-    } else if (msg::typeOf(e.bytes) == msg::Type::Preempt) {
+    } else if (msg::typeOf(e) == msg::Type::Preempt) {
       // new data is on its way to the casters, ahead of this request: start
       // the frame over with every sample cast anew
       spec.frame = impl_->nextFrame++;
@@ -203,12 +203,12 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
       haveImage = haveStats = false;
       result = FrameResult{};
       result.request = request;
-      impl_->transport->send(NodeMap::kFrontEnd, NodeMap::kMaster, wire::encode(msg::RenderRequest{spec}));
-    } else if (msg::typeOf(e.bytes) == msg::Type::Error) {
-      auto err = msg::decode<msg::Error>(e.bytes);
+      msg::post(*impl_->transport, NodeMap::kFrontEnd, NodeMap::kMaster, msg::RenderRequest{spec});
+    } else if (msg::typeOf(e) == msg::Type::Error) {
+      auto err = msg::open<msg::Error>(e);
       throw std::runtime_error("pipeline node " + std::to_string(err.node) + " failed: " + err.what);
-    } else if (msg::typeOf(e.bytes) == msg::Type::FrameStats) {
-      auto s = msg::decode<msg::FrameStats>(e.bytes);
+    } else if (msg::typeOf(e) == msg::Type::FrameStats) {
+      auto s = msg::open<msg::FrameStats>(e);
       if (s.frame != spec.frame) continue;
       PipelineStats& p = result.stats;
       p.render.rays = s.rays, p.render.samples = s.samples;

@@ -24,9 +24,9 @@ class Resampler {
   void run() {
     for (;;) {
       Envelope e = t_.receive(NodeMap::kResampler);
-      switch (msg::typeOf(e.bytes)) {
-        case msg::Type::FrameBegin: begin(msg::decode<msg::FrameBegin>(e.bytes).spec); break;
-        case msg::Type::BandDone: take(msg::decode<msg::BandDone>(e.bytes)); break;
+      switch (msg::typeOf(e)) {
+        case msg::Type::FrameBegin: begin(msg::open<msg::FrameBegin>(e).spec); break;
+        case msg::Type::BandDone: take(msg::open<msg::BandDone>(e)); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -39,7 +39,7 @@ class Resampler {
     grid_ = SampleGrid::of(spec);
     const int w = spec.options.width, h = spec.options.height;
     out_.frame = spec.frame, out_.width = w, out_.height = h;
-    out_.rgba.resize(std::size_t(w) * h);  // kept from frame to frame: no clearing when the size stays
+    out_.rgba.resize(std::size_t(w) * h);  // the last frame's went to the front end: a new one
     out_.depth.resize(out_.rgba.size());
     // One sample per pixel and a kernel through its samples: the image is
     // the grid itself, and the bands go straight into it (the compositors'
@@ -85,7 +85,7 @@ class Resampler {
     }
     out_.compositeSeconds = compositeSeconds_;
     out_.resampleSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    t_.send(NodeMap::kResampler, NodeMap::kFrontEnd, wire::encode(out_));
+    msg::post(t_, NodeMap::kResampler, NodeMap::kFrontEnd, std::move(out_));
   }
 
   void reconstructImage(int w, int h, int sp) {

@@ -7,12 +7,22 @@ InProcessTransport::InProcessTransport(int nodes) {
 }
 
 void InProcessTransport::send(int from, int to, Bytes message) {
-  bytes_ += message.size();
-  boxes_.at(std::size_t(from))->sentBy += message.size();
+  const std::size_t n = message.size();
+  deliver(to, {from, std::move(message), nullptr}, n);
+}
+
+void InProcessTransport::post(int from, int to, std::unique_ptr<Letter> letter) {
+  const std::size_t n = letter->size();
+  deliver(to, {from, {}, std::move(letter)}, n);
+}
+
+void InProcessTransport::deliver(int to, Envelope e, std::size_t bytes) {
+  bytes_ += bytes;
+  boxes_.at(std::size_t(e.from))->sentBy += bytes;
   Mailbox& box = *boxes_.at(std::size_t(to));
   {
     std::lock_guard<std::mutex> lock(box.mutex);
-    box.queue.push_back({from, std::move(message)});
+    box.queue.push_back(std::move(e));
   }
   box.ready.notify_one();
 }

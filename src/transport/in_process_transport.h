@@ -16,11 +16,13 @@ class InProcessTransport : public Transport {
   explicit InProcessTransport(int nodes);
   int nodeCount() const override { return int(boxes_.size()); }
   void send(int from, int to, Bytes message) override;
+  void post(int from, int to, std::unique_ptr<Letter> letter) override;
   Envelope receive(int node) override;
   std::size_t bytesSent() const override { return bytes_.load(); }
   std::size_t bytesSentBy(int node) const override { return boxes_.at(std::size_t(node))->sentBy.load(); }
 
  private:
+  void deliver(int to, Envelope e, std::size_t bytes);
   struct Mailbox {
     std::mutex mutex;
     std::condition_variable ready;

@@ -58,6 +58,13 @@ void MpiTransport::send(int from, int to, Bytes message) {
   wait(request);
 }
 
+void MpiTransport::post(int from, int to, std::unique_ptr<Letter> letter) {
+  if (rankOf_.at(std::size_t(to)) != rank_) return send(from, to, letter->encode());
+  sent_ += letter->size();
+  sentBy_.at(std::size_t(from)) += letter->size();
+  local_.post(from, to, std::move(letter));
+}
+
 void MpiTransport::receiveLoop() {
   for (int idle = 0;;) {
     MPI_Status status;

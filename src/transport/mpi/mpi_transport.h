@@ -23,6 +23,8 @@ class MpiTransport : public Transport {
   ~MpiTransport() override;
   int nodeCount() const override { return int(rankOf_.size()); }
   void send(int from, int to, Bytes message) override;
+  // a letter for a node of this rank is handed over as it is; for another rank, encoded
+  void post(int from, int to, std::unique_ptr<Letter> letter) override;
   Envelope receive(int node) override { return local_.receive(node); }  // nodes of this rank only
   std::size_t bytesSent() const override { return sent_.load(); }  // by this rank's nodes
   std::size_t bytesSentBy(int node) const override { return sentBy_.at(std::size_t(node)).load(); }
