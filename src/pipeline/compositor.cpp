@@ -187,11 +187,18 @@ class Compositor {
     msg::BandDone out{spec_.frame, band_, rect_, {}, {}};
     const std::size_t n = rect_.empty() ? 0 : std::size_t(rect_.count());
     out.rgba.reserve(n), out.depth.reserve(n);
-    for (int y = rect_.y0; y < rect_.y1; ++y)
-      for (std::size_t x = rect_.x0, at = pixel(rect_.x0, y); x < std::size_t(rect_.x1); ++x, at += grid_.spacing) {
+    for (int y = rect_.y0; y < rect_.y1; ++y) {
+      const std::size_t first = pixel(rect_.x0, y), end = first + std::size_t(rect_.x1 - rect_.x0) * grid_.spacing;
+      if (grid_.spacing == 1) {  // the row as it lies
+        out.rgba.insert(out.rgba.end(), samples_.begin() + first, samples_.begin() + end);
+        out.depth.insert(out.depth.end(), depth_.begin() + first, depth_.begin() + end);
+        continue;
+      }
+      for (std::size_t at = first; at < end; at += grid_.spacing) {
         out.rgba.push_back(samples_[at]);
         out.depth.push_back(depth_[at]);
       }
+    }
     out.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     msg::post(t_, node_, NodeMap::kResampler, std::move(out));
   }

@@ -81,21 +81,23 @@ class Master {
     msg::post(t_, NodeMap::kMaster, node, std::move(a));
   }
 
-  // The next units of the slab's queue for one caster. Units whose last
-  // cost was small go out together, up to kAssignmentSeconds of predicted
-  // work: a coarse level's 64-pixel square casts in tens of microseconds,
-  // less than its messages and wake-ups took when each went on its own. At
-  // most a share 1 / (2 casters of the slab) of the queue's predicted work,
-  // so that what is left still balances; one unit where the costs are not
-  // known yet (the first frame, or new units).
+  // The next units of the slab's queue for one caster: as many as make up a
+  // share 1 / (2 casters of the slab) of the queue's predicted work (guided
+  // self-scheduling: large assignments first, smaller ones as the queue
+  // empties, so that the last ones still balance), at least one; one unit
+  // where the costs are not known yet (the first frame, or new units). Each
+  // assignment costs two messages and their wake-ups, which take the
+  // casters' time on a machine with few cores: a coarse level's 64-pixel
+  // square casts in tens of microseconds, less than that; a full-resolution
+  // frame went out in 50 assignments of one or two units under a 0.5 ms cap,
+  // and in 15-20 without it.
   std::vector<std::int32_t> takeAssignment(int slab) {
     auto& q = queues_.at(std::size_t(slab));
     std::vector<std::int32_t> units;
     if (q.empty()) return units;
     double& left = queuedCost_.at(std::size_t(slab));
     const int casters = (map_.casters - slab - 1) / map_.slabs + 1;
-    // (a unit's cost adds up its slabs')
-    const double most = std::min(kAssignmentSeconds * map_.slabs, left / (2.0 * casters));
+    const double most = left / (2.0 * casters);
     double taken = 0;
     do {
       taken += lastCost_[std::size_t(q.front())];
@@ -143,8 +145,6 @@ class Master {
     lastCost_ = stats_.unitCost;  // 0th-order prediction of the next frame's costs
     msg::post(t_, NodeMap::kMaster, NodeMap::kFrontEnd, stats_);
   }
-
-  static constexpr double kAssignmentSeconds = 0.5e-3;  // of one slab's casting
 
   Transport& t_;
   NodeMap map_;
