@@ -133,11 +133,8 @@ class Caster {
   // and appended to `out`; returns how many.
   std::size_t castPart(const SampleRect& part, RenderStats& stats, std::vector<RaySegment>& out) const {
     const int width = part.x1 - part.x0;
-    std::vector<int> slot(std::size_t(part.count()), -1);  // where each position's segment goes
-    int count = 0;
-    for (int y = part.y0; y < part.y1; ++y)
-      for (int x = part.x0; x < part.x1; ++x)
-        if (castsSample(spec_, x, y)) slot[std::size_t(y - part.y0) * width + (x - part.x0)] = count++;
+    std::vector<int> slot;  // where each position's segment goes
+    const int count = castSlots(spec_, part, slot);
     const std::size_t first = out.size();
     out.resize(first + std::size_t(count));
     if (!frame_) return std::size_t(count);

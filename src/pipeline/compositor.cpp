@@ -70,14 +70,7 @@ class Compositor {
 
   // Which samples of the band this frame casts, and where their segments
   // go (slot_); returns how many.
-  int chooseSlots() {
-    slot_.assign(rect_.empty() ? 0 : std::size_t(rect_.count()), -1);
-    int casts = 0;
-    for (int y = rect_.y0; y < rect_.y1; ++y)
-      for (int x = rect_.x0; x < rect_.x1; ++x)
-        if (castsSample(spec_, x, y)) slot_[local(x, y)] = casts++;
-    return casts;
-  }
+  int chooseSlots() { return castSlots(spec_, rect_, slot_); }
 
   void resize(const FrameSpec& spec) {
     width_ = spec.options.width, height_ = spec.options.height;

@@ -1,6 +1,7 @@
 #include "pipeline/work_units.h"
 
 #include <algorithm>
+#include <numeric>
 
 namespace vol2 {
 
@@ -10,6 +11,20 @@ SampleGrid SampleGrid::of(const FrameSpec& spec) {
 
 SampleRect SampleRect::intersect(const SampleRect& o) const {
   return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
+}
+
+int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot) {
+  const int n = rect.empty() ? 0 : rect.count();
+  slot.resize(std::size_t(n));
+  if (spec.partialPhases == 1 && spec.reuseSpacing <= std::max(1, spec.spacing)) {  // see castsSample
+    std::iota(slot.begin(), slot.end(), 0);
+    return n;
+  }
+  int casts = 0;
+  auto k = slot.begin();
+  for (int y = rect.y0; y < rect.y1; ++y)
+    for (int x = rect.x0; x < rect.x1; ++x) *k++ = castsSample(spec, x, y) ? casts++ : -1;
+  return casts;
 }
 
 // the first sample whose pixel coordinate is at least `pixel`

@@ -52,6 +52,11 @@ inline bool castsSample(const FrameSpec& spec, int i, int j) {
     default: return true;
   }
 }
+// Where the samples of `rect` that this frame casts go, in row-major order:
+// slot[k] for the k-th position of the rect (row by row) is its index among
+// the cast ones, or -1; returns how many are cast. A full frame casts every
+// sample: then slot[k] is k, without asking castsSample 262144 times.
+int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot);
 // The sample rows of compositor `band` of `bands`: the samples whose pixel
 // row lies in the band's horizontal strip of the image (fixed in pixels, so
 // that a compositor keeps its part of the image from one level to the next).
