@@ -82,13 +82,15 @@ class Caster {
   // band is gathered (BandMail) and sent once it covers kMailSamples or the
   // frame has no more work for this caster: each message wakes a compositor,
   // which on a machine with few cores takes the time from the casters.
+  // Checked after each unit: an assignment may be a quarter of the frame,
+  // and the compositors should not wait for all of it.
   void cast(const std::vector<std::int32_t>& units) {
     msg::WorkDone done{spec_.frame, slab_, {}, {}};
     for (int unit : units) {
       done.units.push_back(unit);
       done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit) : cast(unit));
+      if (segments_->positions() + squares_->positions() >= kMailSamples) sendMail();
     }
-    if (segments_->positions() + squares_->positions() >= kMailSamples) sendMail();
     msg::post(t_, node_, NodeMap::kMaster, std::move(done));
   }
 
