@@ -60,8 +60,9 @@ void MpiTransport::send(int from, int to, Bytes message) {
 
 void MpiTransport::post(int from, int to, std::unique_ptr<Letter> letter) {
   if (rankOf_.at(std::size_t(to)) != rank_) return send(from, to, letter->encode());
-  sent_ += letter->size();
-  sentBy_.at(std::size_t(from)) += letter->size();
+  const std::size_t n = letter->size();
+  sent_ += n;
+  sentBy_.at(std::size_t(from)) += n;
   local_.post(from, to, std::move(letter));
 }
 
