@@ -42,6 +42,29 @@ TEST(Lighting, BlinnPhongOfAUnitNormalTwoSided) {
   }
 }
 
+// A code's direction encodes back to that direction (the nearest cell: one
+// cell off is 0.5-1 degree), and any unit vector lands within half a cell's
+// diagonal of its code's direction: under a degree where the fold makes the
+// cells largest (rounding down instead: up to two).
+TEST(NormalCode, EncodesEachDirectionToTheNearestCell) {
+  for (int code = 0; code < normal_code::kCount; ++code) {
+    const glm::vec3 d = normal_code::decode(std::uint16_t(code));
+    const glm::vec3 back = normal_code::decode(normal_code::encode(d));
+    ASSERT_GT(glm::dot(d, back), std::cos(1e-3f)) << code;
+  }
+  std::uint32_t seed = 7;
+  auto uniform = [&] { return (seed = seed * 1664525u + 1013904223u) / 4294967296.0f * 2 - 1; };
+  float worst = 1;
+  for (int i = 0; i < 200000; ++i) {
+    glm::vec3 n(uniform(), uniform(), uniform());
+    if (glm::length(n) < 1e-3f) continue;
+    n = glm::normalize(n);
+    worst = std::min(worst, glm::dot(n, normal_code::decode(normal_code::encode(n))));
+  }
+  EXPECT_GT(worst, std::cos(1.0f * 3.14159265f / 180));
+  EXPECT_EQ(normal_code::encode(glm::vec3(0)), normal_code::kZero);
+}
+
 TEST(ShadingTable, PacksTheLightOfEveryCodeWithinHalfAUnit) {
   const Lighting l = headlight({0.3f, -0.5f, 0.8f});
   const ShadingTable t = ShadingTable::build(l);

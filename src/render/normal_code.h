@@ -14,6 +14,10 @@ constexpr std::uint16_t kZero = 0xFFFF;
 constexpr int kCount = kSide * kSide;  // codes 0 .. kCount-1 are directions
 
 inline float signNotZero(float v) { return v < 0 ? -1.0f : 1.0f; }
+// std::lround for a > -0.5 (the cell coordinates here are 0..254), inline:
+// the library call took a fifth of loading a volume. Exact: a float plus 0.5
+// is exact in a double.
+inline int roundToCell(float a) { return int(std::floor(double(a) + 0.5)); }
 
 inline std::uint16_t encode(glm::vec3 n) {
   float l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
@@ -23,8 +27,8 @@ inline std::uint16_t encode(glm::vec3 n) {
     float fx = (1 - std::fabs(y)) * signNotZero(x), fy = (1 - std::fabs(x)) * signNotZero(y);
     x = fx, y = fy;
   }
-  int u = int(std::lround((x * 0.5f + 0.5f) * (kSide - 1)));
-  int v = int(std::lround((y * 0.5f + 0.5f) * (kSide - 1)));
+  int u = roundToCell((x * 0.5f + 0.5f) * (kSide - 1));
+  int v = roundToCell((y * 0.5f + 0.5f) * (kSide - 1));
   return std::uint16_t(u * kSide + v);
 }
 

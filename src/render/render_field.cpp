@@ -127,25 +127,39 @@ void RenderField::fillAprons(std::vector<T>& slots) const {
 
 void RenderField::buildNormals() {
   normals_.assign(layout_.size + simd::kGatherPad, normal_code::kZero);
-  const glm::ivec3 f = layout_.first, l = layout_.last;
-  glm::mat3 toWorld(gradientToWorld_);
+  if (wide())
+    buildNormals(codes16_);
+  else
+    buildNormals(codes8_);
+}
+
+// Central differences, one-sided at the faces of what is stored; the
+// neighbours' addresses in y and z worked out once per row (this pass is
+// most of the time a volume takes to load).
+template <class T>
+void RenderField::buildNormals(const std::vector<T>& codes) {
+  const BrickLayout& L = layout_;
+  const glm::ivec3 f = L.first, l = L.last;
+  const glm::mat3 toWorld(gradientToWorld_);
   parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
-    int z = f.z + dz;
-    for (int y = f.y; y <= l.y; ++y)
+    const int z = f.z + dz, z0 = std::max(z - 1, f.z), z1 = std::min(z + 1, l.z);
+    for (int y = f.y; y <= l.y; ++y) {
+      const int y0 = std::max(y - 1, f.y), y1 = std::min(y + 1, l.y);
+      const std::size_t row = std::size_t(L.offY[y]) + L.offZ[z];
+      const std::size_t below = std::size_t(L.offY[y0]) + L.offZ[z], above = std::size_t(L.offY[y1]) + L.offZ[z];
+      const std::size_t front = std::size_t(L.offY[y]) + L.offZ[z0], back = std::size_t(L.offY[y]) + L.offZ[z1];
+      auto at = [&](std::size_t a) { return float(codes[a]); };
       for (int x = f.x; x <= l.x; ++x) {
-        // central differences, one-sided at the faces of what is stored
-        auto diff = [&](glm::ivec3 p, int axis) {
-          glm::ivec3 a = p, b = p;
-          a[axis] = std::max(p[axis] - 1, f[axis]);
-          b[axis] = std::min(p[axis] + 1, l[axis]);
-          return (codeAt(b.x, b.y, b.z) - codeAt(a.x, a.y, a.z)) / float(b[axis] - a[axis]);
-        };
-        glm::ivec3 p(x, y, z);
-        glm::vec3 g(diff(p, 0), diff(p, 1), diff(p, 2));
+        const int x0 = std::max(x - 1, f.x), x1 = std::min(x + 1, l.x);
+        const std::size_t ox = L.offX[x];
+        const glm::vec3 g((at(L.offX[x1] + row) - at(L.offX[x0] + row)) / float(x1 - x0),
+                          (at(ox + above) - at(ox + below)) / float(y1 - y0),
+                          (at(ox + back) - at(ox + front)) / float(z1 - z0));
         if (g == glm::vec3(0)) continue;
         // the surface normal points away from higher values
-        normals_[layout_.address(x, y, z)] = normal_code::encode(-(toWorld * g));
+        normals_[ox + row] = normal_code::encode(-(toWorld * g));
       }
+    }
   });
 }
 

@@ -107,6 +107,7 @@ class RenderField {
  private:
   template <class T> void quantize(const Volume& v, std::vector<T>& out);
   void buildNormals();
+  template <class T> void buildNormals(const std::vector<T>& codes);
   template <class T> void fillAprons(std::vector<T>& slots) const;
   void buildMacrocells();
 
