@@ -3,8 +3,10 @@
 // frame, and the rocking cine loop (paper §3, §6.3).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "pipeline/work_units.h"
 #include "sampling/refinement.h"
 #include "test_support.h"
 #include "vol2/vol2.h"
@@ -138,6 +140,46 @@ INSTANTIATE_TEST_SUITE_P(Manifest, RefinementOnRealData, ::testing::ValuesIn(tes
                            std::string name = info.param.substr(0, info.param.find('/'));
                            return name;
                          });
+
+// Which samples of a rect a frame casts, numbered in row-major order: all of
+// a full frame's; with partial updating each sample in exactly one of the 2
+// or 4 phases; at 2 pixels after a level at 8, all but the coarser level's
+// (every fourth sample of every fourth row).
+TEST(CastSlots, EachCastSampleOnceInRowMajorOrder) {
+  const SampleRect rect{3, 5, 40, 29};
+  // the positions cast, after checking that they are numbered 0, 1, ... in order
+  auto castOf = [&](const FrameSpec& spec) {
+    std::vector<int> slot;
+    const int n = castSlots(spec, rect, slot);
+    EXPECT_EQ(slot.size(), std::size_t(rect.count()));
+    std::vector<bool> cast(slot.size());
+    int next = 0;
+    for (std::size_t k = 0; k < slot.size(); ++k) {
+      if (slot[k] >= 0) EXPECT_EQ(slot[k], next++) << k;
+      cast[k] = slot[k] >= 0;
+    }
+    EXPECT_EQ(n, next);
+    return cast;
+  };
+  EXPECT_EQ(castOf(FrameSpec{}), std::vector<bool>(std::size_t(rect.count()), true));
+  for (int phases : {2, 4}) {
+    std::vector<int> times(std::size_t(rect.count()), 0);
+    for (int phase = 0; phase < phases; ++phase) {
+      FrameSpec partial;
+      partial.partialPhases = phases, partial.partialPhase = phase;
+      const std::vector<bool> cast = castOf(partial);
+      const auto n = std::count(cast.begin(), cast.end(), true);
+      EXPECT_NEAR(double(n), double(rect.count()) / phases, rect.x1 - rect.x0) << phases << " phases";
+      for (std::size_t k = 0; k < cast.size(); ++k) times[k] += cast[k];
+    }
+    EXPECT_EQ(times, std::vector<int>(times.size(), 1)) << phases << " phases";
+  }
+  FrameSpec finer;
+  finer.spacing = 2, finer.reuseSpacing = 8;
+  const std::vector<bool> cast = castOf(finer);
+  for (int y = rect.y0, k = 0; y < rect.y1; ++y)
+    for (int x = rect.x0; x < rect.x1; ++x, ++k) EXPECT_EQ(cast[std::size_t(k)], x % 4 != 0 || y % 4 != 0);
+}
 
 TEST(PartialUpdating, AQuarterOfTheSamplesPerFrameAndFilledInAfterFour) {
   Volume v = blobs();

@@ -13,10 +13,26 @@ SampleRect SampleRect::intersect(const SampleRect& o) const {
   return {std::max(x0, o.x0), std::max(y0, o.y0), std::min(x1, o.x1), std::min(y1, o.y1)};
 }
 
+// whether this frame casts sample (i, j) (see castSlots)
+static bool castsSample(const FrameSpec& spec, int i, int j) {
+  const int s = std::max(1, spec.spacing), r = spec.reuseSpacing;
+  if (r > s && (i * s) % r == 0 && (j * s) % r == 0) return false;
+  switch (spec.partialPhases) {
+    case 2: return (i + j) % 2 == spec.partialPhase;
+    case 4: return (i % 2) + 2 * (j % 2) == spec.partialPhase;
+    default: return true;
+  }
+}
+
+// castsSample everywhere: no coarser level reused, no partial updating
+static bool castsEverySample(const FrameSpec& spec) {
+  return spec.reuseSpacing <= std::max(1, spec.spacing) && spec.partialPhases != 2 && spec.partialPhases != 4;
+}
+
 int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot) {
   const int n = rect.empty() ? 0 : rect.count();
   slot.resize(std::size_t(n));
-  if (spec.partialPhases == 1 && spec.reuseSpacing <= std::max(1, spec.spacing)) {  // see castsSample
+  if (castsEverySample(spec)) {  // a full frame: in order, without asking for each of its 262144 samples
     std::iota(slot.begin(), slot.end(), 0);
     return n;
   }

@@ -37,25 +37,14 @@ constexpr int kSquarePixels = 64;
 
 std::vector<SampleRect> workUnits(const FrameSpec& spec);
 
-// Whether this frame casts sample (i, j): not if a coarser level of the same
-// view already did (successive refinement), and with partial updating only
-// if it belongs to this frame's phase of a regular grid — sample coordinates
-// mod 2 against the frame's phase, so every sample is renewed once in 2 or 4
-// frames with no bookkeeping (paper §6.3).
-// (Inline: it is asked for every sample of a frame, by casters and compositors.)
-inline bool castsSample(const FrameSpec& spec, int i, int j) {
-  const int s = std::max(1, spec.spacing), r = spec.reuseSpacing;
-  if (r > s && (i * s) % r == 0 && (j * s) % r == 0) return false;
-  switch (spec.partialPhases) {
-    case 2: return (i + j) % 2 == spec.partialPhase;
-    case 4: return (i % 2) + 2 * (j % 2) == spec.partialPhase;
-    default: return true;
-  }
-}
-// Where the samples of `rect` that this frame casts go, in row-major order:
-// slot[k] for the k-th position of the rect (row by row) is its index among
-// the cast ones, or -1; returns how many are cast. A full frame casts every
-// sample: then slot[k] is k, without asking castsSample 262144 times.
+// Which samples of `rect` this frame casts, and where their segments go, in
+// row-major order: slot[k] for the k-th position of the rect (row by row) is
+// its index among the cast ones, or -1; returns how many are cast. A frame
+// casts a sample unless a coarser level of the same view already did
+// (successive refinement), and with partial updating only if it belongs to
+// this frame's phase of a regular grid — sample coordinates mod 2 against
+// the frame's phase, so every sample is renewed once in 2 or 4 frames with no
+// bookkeeping (paper §6.3).
 int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot);
 // The sample rows of compositor `band` of `bands`: the samples whose pixel
 // row lies in the band's horizontal strip of the image (fixed in pixels, so
