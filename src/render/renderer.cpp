@@ -98,8 +98,11 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
   PreparedFrame frame(*field_, camera, options);
   double prepared = since(t0);
   Image img(options.width, options.height);
-  // Tiles of 16x16 pixels keep neighbouring rays, and their voxels, together.
-  constexpr int kTile = 16;
+  // Tiles of 64x64 pixels (the pipeline's squares) keep neighbouring rays,
+  // and the bricks they read, together: against 16x16 ones, 2 threads at
+  // 512x512, ml512 mip 102 -> 90 ms, ml512 dvr 35.5 -> 33.5, blobs256 dvr
+  // 17.6 -> 16.0, ironProt dvr 10.3 -> 9.7 (the same rays: the same image).
+  constexpr int kTile = 64;
   int tilesX = (options.width + kTile - 1) / kTile, tilesY = (options.height + kTile - 1) / kTile;
   std::vector<RenderStats> perThread(threadCount(options.threads));
   parallelFor(tilesX * tilesY, options.threads, [&](int tile, unsigned worker) {
