@@ -102,17 +102,21 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
   // and the bricks they read, together: against 16x16 ones, 2 threads at
   // 512x512, ml512 mip 102 -> 90 ms, ml512 dvr 35.5 -> 33.5, blobs256 dvr
   // 17.6 -> 16.0, ironProt dvr 10.3 -> 9.7 (the same rays: the same image).
-  constexpr int kTile = 64;
-  int tilesX = (options.width + kTile - 1) / kTile, tilesY = (options.height + kTile - 1) / kTile;
+  // Smaller ones (down to 16) where that leaves fewer than four a thread.
   std::vector<RenderStats> perThread(threadCount(options.threads));
+  int side = 64, tilesX = 0, tilesY = 0;
+  for (;; side /= 2) {
+    tilesX = (options.width + side - 1) / side, tilesY = (options.height + side - 1) / side;
+    if (side == 16 || std::size_t(tilesX) * tilesY >= 4 * perThread.size()) break;
+  }
   parallelFor(tilesX * tilesY, options.threads, [&](int tile, unsigned worker) {
     RenderStats st;  // on this thread's stack: the workers' counters share no cache line
-    int x0 = (tile % tilesX) * kTile, y0 = (tile / tilesX) * kTile;
+    int x0 = (tile % tilesX) * side, y0 = (tile / tilesX) * side;
     std::vector<std::uint32_t> triangles;
-    if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + kTile, y0 + kTile);
+    if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + side, y0 + side);
     // blocks of 4x4 pixels: a packet's rays (castMany) are each other's neighbours
     constexpr int kBlock = 4;
-    const int x1 = std::min(x0 + kTile, options.width), y1 = std::min(y0 + kTile, options.height);
+    const int x1 = std::min(x0 + side, options.width), y1 = std::min(y0 + side, options.height);
     for (int by = y0; by < y1; by += kBlock)
       for (int bx = x0; bx < x1; bx += kBlock) {
         double px[kBlock * kBlock], py[kBlock * kBlock];
