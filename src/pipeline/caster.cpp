@@ -26,7 +26,7 @@ class Caster {
  public:
   Caster(Transport& t, const NodeMap& map, int index, const Renderer& r, double delay)
       : t_(t), map_(map), index_(index), node_(map.caster(index)), slab_(map.slabOf(index)),
-        renderer_(&r), delay_(delay) {}
+        renderer_(&r), delay_(delay), segments_(map, {}), squares_(map, {}) {}
 
   void run() {
     for (;;) {
@@ -73,8 +73,8 @@ class Caster {
     frame_.reset();
     if (!spec.bypassed(Stage::Casters)) frame_.emplace(renderer_->prepare(spec.camera, spec.options));
     // what an abandoned frame left unsent is dropped with it
-    segments_.emplace(map_, msg::Segments{spec.frame, slab_, {}, {}});
-    squares_.emplace(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
+    segments_ = BandMail(map_, msg::Segments{spec.frame, slab_, {}, {}});
+    squares_ = BandMail(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
     msg::post(t_, node_, NodeMap::kMaster, msg::WorkRequest{spec.frame, slab_});
   }
 
@@ -89,14 +89,14 @@ class Caster {
     for (int unit : units) {
       done.units.push_back(unit);
       done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit) : cast(unit));
-      if (segments_->positions() + squares_->positions() >= kMailSamples) sendMail();
+      if (segments_.positions() + squares_.positions() >= kMailSamples) sendMail();
     }
     msg::post(t_, node_, NodeMap::kMaster, std::move(done));
   }
 
   void sendMail() {
-    if (segments_) segments_->send(t_, node_);
-    if (squares_) squares_->send(t_, node_);
+    segments_.send(t_, node_);
+    squares_.send(t_, node_);
   }
 
   msg::CastCost cast(int unit) {
@@ -107,10 +107,10 @@ class Caster {
     std::uint64_t rays = 0;
     if (spec_.deliversSquares(map_.slabs)) {
       const AdaptiveSquare square = sampleAdaptively(rect, stats);
-      addSquareParts(*squares_, grid_, rect, square);
+      addSquareParts(squares_, grid_, rect, square);
       rays = std::uint64_t(square.raysCast);
     } else {
-      rays = castSegments(rect, stats, *segments_);
+      rays = castSegments(rect, stats, segments_);
     }
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     return {std::chrono::duration<double>(Clock::now() - t0).count(), frame_ ? rays : 0, stats.samples,
@@ -220,8 +220,8 @@ class Caster {
   SampleGrid grid_;
   std::optional<Frame> frame_;
   static constexpr std::size_t kMailSamples = 16384;  // 512 KB of segments: four full-resolution squares
-  std::optional<BandMail<msg::Segments>> segments_;
-  std::optional<BandMail<msg::RefinedPart>> squares_;
+  BandMail<msg::Segments> segments_;  // what this frame's units gave each band, not sent yet
+  BandMail<msg::RefinedPart> squares_;
   std::vector<std::uint32_t> unitTriangles_;
 };
 

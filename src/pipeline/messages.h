@@ -242,11 +242,7 @@ class Posted : public Letter {
  public:
   explicit Posted(M m) : m_(std::move(m)) {}
   std::uint8_t type() const override { return std::uint8_t(M::kType); }
-  std::size_t size() const override {
-    wire::Writer counting(true);
-    counting(M::kType, m_);
-    return counting.size();
-  }
+  std::size_t size() const override { return wire::encodedSize(m_); }
   Bytes encode() const override { return wire::encode(m_); }
   M take() { return std::move(m_); }
 

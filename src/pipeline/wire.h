@@ -102,11 +102,16 @@ class Reader {
   std::size_t at_ = 0;
 };
 
+// The bytes encode(m) gives, counted without writing them.
+template <class M> std::size_t encodedSize(const M& m) {
+  Writer counting(true);
+  counting(M::kType, m);
+  return counting.size();
+}
+
 template <class M> Bytes encode(const M& m) {
-  Writer size(true);
-  size(M::kType, m);
   Writer w;
-  w.reserve(size.size());
+  w.reserve(encodedSize(m));
   w(M::kType, m);
   return w.take();
 }

@@ -104,12 +104,12 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
   // 17.6 -> 16.0, ironProt dvr 10.3 -> 9.7 (the same rays: the same image).
   // Smaller ones (down to 16) where that leaves fewer than four a thread.
   std::vector<RenderStats> perThread(threadCount(options.threads));
-  int side = 64, tilesX = 0, tilesY = 0;
-  for (;; side /= 2) {
-    tilesX = (options.width + side - 1) / side, tilesY = (options.height + side - 1) / side;
-    if (side == 16 || std::size_t(tilesX) * tilesY >= 4 * perThread.size()) break;
-  }
-  parallelFor(tilesX * tilesY, options.threads, [&](int tile, unsigned worker) {
+  auto across = [](int pixels, int side) { return (pixels + side - 1) / side; };
+  auto tiles = [&](int side) { return across(options.width, side) * across(options.height, side); };
+  int side = 64;
+  while (side > 16 && std::size_t(tiles(side)) < 4 * perThread.size()) side /= 2;
+  const int tilesX = across(options.width, side);
+  parallelFor(tiles(side), options.threads, [&](int tile, unsigned worker) {
     RenderStats st;  // on this thread's stack: the workers' counters share no cache line
     int x0 = (tile % tilesX) * side, y0 = (tile / tilesX) * side;
     std::vector<std::uint32_t> triangles;
