@@ -30,6 +30,9 @@ struct Avx2 {
   template <int Scale> static I gather(const void* base, I at) {
     return _mm256_i32gather_epi32(static_cast<const int*>(base), at, Scale);
   }
+  // every lane read: a masked AVX2 gather is no cheaper here (measured
+  // slower, with the mask to build), and the lanes left out are not looked at
+  template <int Scale> static I gatherSome(const void* base, I at, unsigned) { return gather<Scale>(base, at); }
   static F load(const float* p) { return _mm256_load_ps(p); }
   static void store(float* p, F a) { _mm256_store_ps(p, a); }
   static void storei(int* p, I a) { _mm256_store_si256(reinterpret_cast<I*>(p), a); }

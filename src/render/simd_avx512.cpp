@@ -35,6 +35,9 @@ struct Avx512 {
   template <int Scale> static I gather(const void* base, I at) {
     return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), __mmask16(0xFFFF), at, base, Scale);
   }
+  template <int Scale> static I gatherSome(const void* base, I at, unsigned lanes) {
+    return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), __mmask16(lanes), at, base, Scale);
+  }
   static F load(const float* p) { return _mm512_load_ps(p); }
   static void store(float* p, F a) { _mm512_store_ps(p, a); }
   static void storei(int* p, I a) { _mm512_store_si512(p, a); }

@@ -50,21 +50,26 @@ inline typename V::F trilerp(const typename V::F (&v)[8], typename V::F fx, type
 }
 
 // The eight corners' 8- or 16-bit words (cornersAt()'s order: bit 0 = +x,
-// bit 1 = +y, bit 2 = +z), each x pair read at once as 32 bits.
+// bit 1 = +y, bit 2 = +z), each x pair read at once as 32 bits; with
+// `lanes`, only the lanes whose bit is set need be read (V::gatherSome: the
+// others' words are 0 or their voxels', and not to be looked at).
 template <class V, bool Wide>
-inline void gatherCorners(const void* base, const typename V::I (&at)[4], typename V::I (&v)[8]) {
+inline void gatherCorners(const void* base, const typename V::I (&at)[4], typename V::I (&v)[8],
+                          unsigned lanes = ~0u) {
   const auto mask = V::seti(Wide ? 0xFFFF : 0xFF);
   for (int c = 0; c < 4; ++c) {
-    auto pair = V::template gather<Wide ? 2 : 1>(base, at[c]);
+    auto pair = lanes == ~0u ? V::template gather<Wide ? 2 : 1>(base, at[c])
+                             : V::template gatherSome<Wide ? 2 : 1>(base, at[c], lanes);
     v[2 * c] = V::andi(pair, mask);
     v[2 * c + 1] = V::andi(V::template srli<Wide ? 16 : 8>(pair), mask);
   }
 }
 
-// The samples at index-space positions (px, py, pz), one per lane (any
-// position: the layout's tables clamp it into the stored box).
-template <class V, bool Wide>
-inline void sampleAt(const FrameData& F, typename V::F px, typename V::F py, typename V::F pz, Lanes<V>& L) {
+// The corners' addresses, macrocell and fractions of the samples at
+// index-space positions (px, py, pz), one per lane (any position: the
+// layout's tables clamp it into the stored box); all of sampleAt but the reads.
+template <class V>
+inline void locate(const FrameData& F, typename V::F px, typename V::F py, typename V::F pz, Lanes<V>& L) {
   auto ix = V::truncate(px), iy = V::truncate(py), iz = V::truncate(pz);
   const auto one = V::seti(1), seven = V::seti(7);
   auto table = [&](int a, typename V::I i) {  // BrickLayout's offset table of axis a at i
@@ -87,11 +92,23 @@ inline void sampleAt(const FrameData& F, typename V::F px, typename V::F py, typ
   L.fx = V::sub(px, V::toFloat(ix));
   L.fy = V::sub(py, V::toFloat(iy));
   L.fz = V::sub(pz, V::toFloat(iz));
+}
+
+// The located samples' values (of the lanes in `lanes`, as gatherCorners).
+template <class V, bool Wide>
+inline void readValues(const FrameData& F, Lanes<V>& L, unsigned lanes = ~0u) {
   typename V::I word[8];
-  gatherCorners<V, Wide>(F.codes, L.at, word);
+  gatherCorners<V, Wide>(F.codes, L.at, word, lanes);
   typename V::F v[8];
   for (int c = 0; c < 8; ++c) v[c] = V::toFloat(word[c]);
   L.value = trilerp<V>(v, L.fx, L.fy, L.fz);
+}
+
+// The samples at index-space positions (px, py, pz), one per lane.
+template <class V, bool Wide>
+inline void sampleAt(const FrameData& F, typename V::F px, typename V::F py, typename V::F pz, Lanes<V>& L) {
+  locate<V>(F, px, py, pz, L);
+  readValues<V, Wide>(F, L);
 }
 
 // A group of a ray's samples, k.. one per lane. Lanes past `end` repeat the
@@ -135,14 +152,17 @@ inline void blend(__m128& acc, __m128& transmittance, __m128 sample) {
 }
 
 // The diffuse and specular light at the lanes' samples: the shading table's
-// entries for the eight corners' normals, interpolated.
+// entries for the eight corners' normals, interpolated (of the lanes in
+// `lanes`, as gatherCorners).
 template <class V>
-inline void lightAt(const FrameData& F, const Lanes<V>& L, typename V::F& diffuse, typename V::F& specular) {
+inline void lightAt(const FrameData& F, const Lanes<V>& L, typename V::F& diffuse, typename V::F& specular,
+                    unsigned lanes = ~0u) {
   typename V::I code[8];
   typename V::F d[8], s[8];
-  gatherCorners<V, true>(F.normals, L.at, code);
+  gatherCorners<V, true>(F.normals, L.at, code, lanes);
   for (int c = 0; c < 8; ++c) {
-    auto light = V::template gather<4>(F.shading, code[c]);
+    auto light = lanes == ~0u ? V::template gather<4>(F.shading, code[c])
+                              : V::template gatherSome<4>(F.shading, code[c], lanes);
     d[c] = V::toFloat(V::andi(light, V::seti(0xFFFF)));
     s[c] = V::toFloat(V::template srli<16>(light));
   }

@@ -30,9 +30,9 @@ struct PacketWalk {
         going(V::greateri(V::addi(last, V::seti(1)), k)) {}
   // RayWalk::distance and RayWalk::at of each lane's sample k
   FV distance() const { return V::add(t0, V::mul(V::toFloat(k), step)); }
-  template <bool Wide>
-  void sample(const FrameData& F, FV t, Lanes<V>& L) const {
-    sampleAt<V, Wide>(F, V::add(ox, V::mul(t, dx)), V::add(oy, V::mul(t, dy)), V::add(oz, V::mul(t, dz)), L);
+  // locate() at each lane's sample at distance t (its voxels are read apart, as LookFirst decides)
+  void locateAt(const FrameData& F, FV t, Lanes<V>& L) const {
+    locate<V>(F, V::add(ox, V::mul(t, dx)), V::add(oy, V::mul(t, dy)), V::add(oz, V::mul(t, dz)), L);
   }
   // On to each lane's next sample; lanes past their last stop. The lanes in
   // `useless` (their sample's cell cannot contribute, nor any cell less than
@@ -119,6 +119,35 @@ struct BrickPrefetch {
   int last[2] = {-1, -1};  // the brick each corner lane last asked for
 };
 
+// Whether a packet kernel looks at the lanes' cells before reading their
+// voxels. A lane whose cell cannot contribute need not be read at all (a
+// gather costs by the lanes it reads; on a volume larger than the caches
+// each lane read is a likely miss), but waiting for the cells' gather before
+// the voxels' puts two gathers' latencies in a row, which costs more than it
+// saves where few lanes are useless (dense data). So the cells are looked at
+// first only in the iteration after one that had useless lanes: in empty
+// space, at the edges of what shows, and where a mip maximum is high.
+// Either way the same lanes contribute: the image does not depend on it.
+template <class V>
+struct LookFirst {
+  bool early = false;                // this iteration reads the cells first
+  typename V::I reach = V::seti(0);  // composite: the cells' emptyDistance
+  std::uint64_t unread = 0;          // samples passed over unread (counted as skipped)
+
+  // The lanes to read of `going`, less those whose cells are known `useless`.
+  unsigned read(unsigned going, unsigned useless) {
+    if (!early) return going;
+    const unsigned r = going & ~useless;
+    unread += unsigned(std::popcount(going ^ r));
+    return r;
+  }
+  // The iteration's useless going lanes, which decide the next one's order.
+  unsigned useless(unsigned lanes) {
+    early = lanes != 0;
+    return lanes;
+  }
+};
+
 // Each lane's cell's distance to the nearest active one (FrameData::cellEmpty; 0: active).
 template <class V>
 inline typename V::I emptyDistance(const FrameData& F, const Lanes<V>& L) {
@@ -136,20 +165,28 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
   std::uint64_t samples = 0;
   unsigned done = 0;
   Lanes<V> L;
+  // With Skip: each lane's cell's emptyDistance, read before the lanes'
+  // voxels (LookFirst) while the iteration before had lanes in inactive
+  // cells, else after.
+  LookFirst<V> look;
   auto next = [&] {  // the going lanes in inactive cells leap over the empty blocks around them
     if constexpr (!Skip) return w.next(0, L, V::seti(0));
-    const auto reach = emptyDistance<V>(F, L);
-    w.next(~V::equali(reach, V::seti(0)) & w.going, L, reach);
+    if (!look.early) look.reach = emptyDistance<V>(F, L);
+    w.next(look.useless(~V::equali(look.reach, V::seti(0)) & w.going), L, look.reach);
   };
   BrickPrefetch<Wide> prefetch;
   for (; w.going; next()) {
     prefetch.template ahead<V>(F, P, w.k, Shaded);
-    samples += unsigned(std::popcount(w.going));
     const FV t = w.distance();
-    w.template sample<Wide>(F, t, L);
+    w.locateAt(F, t, L);
+    if constexpr (Skip)
+      if (look.early) look.reach = emptyDistance<V>(F, L);
+    const unsigned read = look.read(w.going, ~V::equali(look.reach, V::seti(0)));
+    samples += unsigned(std::popcount(read));
+    readValues<V, Wide>(F, L, read);
     const auto bin = lutBins<V>(F, L.value);
     // lanes whose sample cannot show add zero and keep the transmittance: left as they are
-    const unsigned show = mayShowLanes<V>(F, bin) & w.going;
+    const unsigned show = mayShowLanes<V>(F, bin) & read;
     if (!show) continue;
     // each lane's rgba (4 floats) read at once and turned into four vectors,
     // cheaper than four gathers; bin 0 for the lanes that do not show (a lane
@@ -159,7 +196,7 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
     FV er = e[0], eg = e[1], eb = e[2], ea = e[3];
     if constexpr (Shaded) {  // as composite()'s sampleOf
       FV diffuse, specular;
-      lightAt<V>(F, L, diffuse, specular);
+      lightAt<V>(F, L, diffuse, specular, show);
       const FV m = V::add(V::set(F.ambient), V::mul(V::set(F.diffuse), diffuse));
       const FV s = V::mul(V::mul(V::set(F.specular), specular), ea);
       er = V::add(V::mul(er, m), s), eg = V::add(V::mul(eg, m), s), eb = V::add(V::mul(eb, m), s);
@@ -176,39 +213,45 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
   }
   V::store(out.r, r), V::store(out.g, g), V::store(out.b, b), V::store(out.a, a);
   V::store(out.transmittance, transmittance), V::store(out.depth, depth);
-  out.samples = samples, out.skipped = w.skippedTotal(), out.done = done;
+  out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
 // mip (MipCore::sample per lane): the maximum and where it first occurs; a
 // ray stops once its maximum reaches the top of the range.
 // With Skip (FrameData::cellHi), lanes in cells that cannot raise their
-// maximum leap to the cell's end.
+// maximum leap to the cell's end (and, as LookFirst tells, are not read).
 template <class V, bool Wide, bool Skip>
 void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
   PacketWalk<V> w(P);
   const FV top = V::set(F.maxCode);
-  FV max = V::set(-1.0f), depth = V::set(kInf);
+  FV max = V::set(-1.0f), depth = V::set(kInf), hi = top;
   std::uint64_t samples = 0;
   unsigned done = 0;
   Lanes<V> L;
+  LookFirst<V> look;
+  auto cellHi = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
   auto below = [&] {  // lanes whose cell's highest code is no more than their maximum
-    const auto hi = V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF));
-    return V::notGreater(V::toFloat(hi), max) & w.going;
+    if (!look.early) cellHi();
+    return look.useless(V::notGreater(hi, max) & w.going);
   };
   BrickPrefetch<Wide> prefetch;
   for (; w.going; w.next(Skip ? below() : 0u, L, V::seti(1))) {
     prefetch.template ahead<V>(F, P, w.k, false);
-    samples += unsigned(std::popcount(w.going));
     const FV t = w.distance();
-    w.template sample<Wide>(F, t, L);
-    const unsigned raise = V::greater(L.value, max) & w.going;
+    w.locateAt(F, t, L);
+    if constexpr (Skip)
+      if (look.early) cellHi();
+    const unsigned read = look.read(w.going, V::notGreater(hi, max));
+    samples += unsigned(std::popcount(read));
+    readValues<V, Wide>(F, L, read);
+    const unsigned raise = V::greater(L.value, max) & read;
     max = V::choose(raise, L.value, max), depth = V::choose(raise, t, depth);
     const unsigned stops = V::notLess(max, top) & w.going;
     done |= stops, w.going &= ~stops;
   }
   V::store(out.max, max), V::store(out.depth, depth);
-  out.samples = samples, out.skipped = w.skippedTotal(), out.done = done;
+  out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
 // The packet kernels as PacketFn: skipping where the frame judges cells.
