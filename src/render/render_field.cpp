@@ -86,32 +86,47 @@ RenderField::RenderField(const Volume& v, const Slab& slab)
   buildMacrocells();
 }
 
+// out at each stored voxel = code(the voxel's index in v), row by row.
+template <class T, class Code>
+static void storeCodes(const BrickLayout& L, const Volume& v, std::vector<T>& out, Code code) {
+  const glm::ivec3 f = L.first, l = L.last;
+  parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
+    const int z = f.z + dz;
+    for (int y = f.y; y <= l.y; ++y) {
+      const std::size_t row = std::size_t(L.offY[y]) + L.offZ[z], from = v.index(0, y, z);
+      for (int x = f.x; x <= l.x; ++x) out[L.offX[x] + row] = code(from + std::size_t(x));
+    }
+  });
+}
+
 template <class T>
 void RenderField::quantize(const Volume& v, std::vector<T>& out) {
   out.assign(layout_.size + simd::kGatherPad, 0);  // room for the 4-byte reads of simd.h's gathers
-  std::function<T(std::size_t)> code;
   if (v.type == VoxelType::UInt8) {
-    code = [&](std::size_t i) { return T(v.voxels<std::uint8_t>()[i]); };
-  } else {
-    auto [lo, hi] = v.storedRange();
-    if (!std::isfinite(lo) || !std::isfinite(hi)) lo = 0, hi = 1;
-    bool exact = v.type != VoxelType::Float32 && hi - lo <= 65535;
-    double step = exact ? 1.0 : std::max(hi - lo, 1e-30) / 65535.0;
-    codeOffset_ = v.valueOffset + v.valueScale * lo;
-    codeScale_ = v.valueScale * step;
-    maxCode_ = std::max(1.0, std::round((hi - lo) / step));
-    code = [&v, lo = lo, step](std::size_t i) {
-      double s = v.stored(i);
+    const std::uint8_t* voxels = v.voxels<std::uint8_t>();
+    return storeCodes(layout_, v, out, [voxels](std::size_t i) { return T(voxels[i]); });
+  }
+  auto [lo, hi] = v.storedRange();
+  if (!std::isfinite(lo) || !std::isfinite(hi)) lo = 0, hi = 1;
+  bool exact = v.type != VoxelType::Float32 && hi - lo <= 65535;
+  double step = exact ? 1.0 : std::max(hi - lo, 1e-30) / 65535.0;
+  codeOffset_ = v.valueOffset + v.valueScale * lo;
+  codeScale_ = v.valueScale * step;
+  maxCode_ = std::max(1.0, std::round((hi - lo) / step));
+  // a direct read of the stored type (not Volume::stored's switch per voxel)
+  auto quantized = [&, lo = lo](const auto* voxels) {
+    storeCodes(layout_, v, out, [voxels, lo, step](std::size_t i) {
+      double s = double(voxels[i]);
       if (!std::isfinite(s)) s = lo;
       return T(std::clamp(std::lround((s - lo) / step), 0L, 65535L));
-    };
+    });
+  };
+  switch (v.type) {
+    case VoxelType::Int16: return quantized(v.voxels<std::int16_t>());
+    case VoxelType::UInt16: return quantized(v.voxels<std::uint16_t>());
+    case VoxelType::Float32: return quantized(v.voxels<float>());
+    case VoxelType::UInt8: break;  // above
   }
-  const glm::ivec3 f = layout_.first, l = layout_.last;
-  parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
-    int z = f.z + dz;
-    for (int y = f.y; y <= l.y; ++y)
-      for (int x = f.x; x <= l.x; ++x) out[layout_.address(x, y, z)] = code(v.index(x, y, z));
-  });
 }
 
 template <class T>
