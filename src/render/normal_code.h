@@ -16,8 +16,8 @@ constexpr int kCount = kSide * kSide;  // codes 0 .. kCount-1 are directions
 inline float signNotZero(float v) { return v < 0 ? -1.0f : 1.0f; }
 // std::lround for a > -0.5 (the cell coordinates here are 0..254), inline:
 // the library call took a fifth of loading a volume. Exact: a float plus 0.5
-// is exact in a double.
-inline int roundToCell(float a) { return int(std::floor(double(a) + 0.5)); }
+// is exact in a double, and above zero, where truncating is flooring.
+inline int roundToCell(float a) { return int(double(a) + 0.5); }
 
 inline std::uint16_t encode(glm::vec3 n) {
   float l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);

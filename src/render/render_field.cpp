@@ -164,12 +164,15 @@ void RenderField::buildNormals(const std::vector<T>& codes) {
       const std::size_t below = std::size_t(L.offY[y0]) + L.offZ[z], above = std::size_t(L.offY[y1]) + L.offZ[z];
       const std::size_t front = std::size_t(L.offY[y]) + L.offZ[z0], back = std::size_t(L.offY[y]) + L.offZ[z1];
       auto at = [&](std::size_t a) { return float(codes[a]); };
+      // 1 / the voxels a difference spans (2, or 1 at a face): a product,
+      // the quotient's exact value (a power of two), but no division
+      auto across = [](int a, int b) { return b - a == 2 ? 0.5f : 1.0f; };
       for (int x = f.x; x <= l.x; ++x) {
         const int x0 = std::max(x - 1, f.x), x1 = std::min(x + 1, l.x);
         const std::size_t ox = L.offX[x];
-        const glm::vec3 g((at(L.offX[x1] + row) - at(L.offX[x0] + row)) / float(x1 - x0),
-                          (at(ox + above) - at(ox + below)) / float(y1 - y0),
-                          (at(ox + back) - at(ox + front)) / float(z1 - z0));
+        const glm::vec3 g((at(L.offX[x1] + row) - at(L.offX[x0] + row)) * across(x0, x1),
+                          (at(ox + above) - at(ox + below)) * across(y0, y1),
+                          (at(ox + back) - at(ox + front)) * across(z0, z1));
         if (g == glm::vec3(0)) continue;
         // the surface normal points away from higher values
         normals_[ox + row] = normal_code::encode(-(toWorld * g));
