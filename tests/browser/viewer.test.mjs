@@ -56,7 +56,11 @@ test('a drag changes the image, coarse while moving, then refines to full', asyn
   const d = meanDifference(before, after);
   assert.ok(d > 1, `mean difference ${d} after orbiting`);
   const spacings = await page.evaluate((v) => window.vol2Viewer.history.filter((h) => h.version > v).map((h) => h.spacing), version);
-  assert.ok(spacings.includes(16), `coarse frames while dragging, saw spacings ${spacings}`);
+  // coarse frames while moving: the first after each move is the coarsest
+  // level, but a frame the page has not taken yet is replaced by a newer one
+  // (the outbox keeps the newest), so on a busy machine the page may see a
+  // drag's frames from the next level on
+  assert.ok(spacings.some((s) => s > 1), `coarse frames while dragging, saw spacings ${spacings}`);
   assert.equal(spacings.at(-1), 1);
   await shot('after-drag');
 });
