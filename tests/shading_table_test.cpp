@@ -2,6 +2,7 @@
 // Phong against its formula, the table against the light it packs, and the
 // cache shared by a renderer's casters against a change of view.
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -63,6 +64,43 @@ TEST(NormalCode, EncodesEachDirectionToTheNearestCell) {
   }
   EXPECT_GT(worst, std::cos(1.0f * 3.14159265f / 180));
   EXPECT_EQ(normal_code::encode(glm::vec3(0)), normal_code::kZero);
+}
+
+// The normals kernels (simd.h's NormalFn) give the codes of the scalar
+// encode for the gradients a volume has (differences of whole codes, halved
+// or not, through a voxel-to-world matrix: a shear and unequal spacings
+// here), for random ones, for zero and for directions on the cells' edges
+// (where rounding half up decides).
+TEST(NormalCode, LanesEncodeAsTheScalarEncode) {
+  const glm::mat3 m(glm::vec3(1.0f / 0.7f, 0, 0), glm::vec3(0.2f, 1, 0), glm::vec3(0, -0.1f, 1.0f / 2.5f));
+  std::vector<float> gx, gy, gz;
+  for (int x = -6; x <= 6; ++x)
+    for (int y = -6; y <= 6; ++y)
+      for (int z = -6; z <= 6; ++z)
+        for (float half : {1.0f, 0.5f}) gx.push_back(x * half), gy.push_back(y), gz.push_back(z * half);
+  std::uint32_t seed = 11;
+  auto uniform = [&] { return (seed = seed * 1664525u + 1013904223u) / 4294967296.0f * 2 - 1; };
+  for (int i = 0; i < 20000; ++i) gx.push_back(300 * uniform()), gy.push_back(uniform()), gz.push_back(uniform() * 1e-3f);
+  for (int i = 0; i < 254; ++i)  // x / l1 on a cell's edge: u = i + 0.5 before rounding
+    gx.push_back(-((i + 0.5f) / 254 * 2 - 1)), gy.push_back(0), gz.push_back(-(1 - std::fabs((i + 0.5f) / 254 * 2 - 1)));
+  while (gx.size() % 16) gx.push_back(0), gy.push_back(0), gz.push_back(0);
+  const glm::mat3 identity(1.0f);
+  int kernelsTried = 0;
+  for (int lanes : {8, 16}) {
+    const simd::Kernels* k = simd::kernels(lanes);
+    if (!k) continue;
+    ++kernelsTried;
+    for (const glm::mat3* toWorld : {&m, &identity}) {
+      std::vector<int> codes(gx.size());
+      k->normals(&(*toWorld)[0][0], gx.data(), gy.data(), gz.data(), int(gx.size()), codes.data());
+      for (std::size_t i = 0; i < gx.size(); ++i) {
+        const glm::vec3 g(gx[i], gy[i], gz[i]);
+        const int expected = g == glm::vec3(0) ? normal_code::kZero : normal_code::encode(-(*toWorld * g));
+        ASSERT_EQ(codes[i], expected) << lanes << " lanes, gradient " << g.x << " " << g.y << " " << g.z;
+      }
+    }
+  }
+  if (kernelsTried == 0) GTEST_SKIP() << "this CPU has no AVX2";
 }
 
 TEST(ShadingTable, PacksTheLightOfEveryCodeWithinHalfAUnit) {

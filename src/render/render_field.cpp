@@ -6,6 +6,8 @@
 #include <functional>
 #include <limits>
 
+#include <glm/gtc/type_ptr.hpp>
+
 #include "core/parallel_for.h"
 #include "render/normal_code.h"
 #include "render/simd.h"
@@ -148,15 +150,23 @@ void RenderField::buildNormals() {
     buildNormals(codes8_);
 }
 
-// Central differences, one-sided at the faces of what is stored; the
-// neighbours' addresses in y and z worked out once per row (this pass is
-// most of the time a volume takes to load).
+// Central differences, one-sided at the faces of what is stored, a row at a
+// time: the neighbours' addresses in y and z worked out once per row, the
+// row's gradients gathered in x order and encoded in vector lanes where the
+// CPU has them (simd.h's NormalFn: the codes normal_code::encode gives).
+// This pass is most of the time a volume takes to load.
 template <class T>
 void RenderField::buildNormals(const std::vector<T>& codes) {
   const BrickLayout& L = layout_;
   const glm::ivec3 f = L.first, l = L.last;
   const glm::mat3 toWorld(gradientToWorld_);
+  const simd::Kernels* kernels = simd::kernels();
+  const simd::NormalFn encodeRow = kernels ? kernels->normals : nullptr;
+  const int n = l.x - f.x + 1, padded = (n + 15) / 16 * 16;  // NormalFn takes whole groups of 16
   parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
+    const std::size_t slots = std::size_t(padded);
+    std::vector<float> gx(slots, 0.0f), gy = gx, gz = gx;
+    std::vector<int> code(slots);
     const int z = f.z + dz, z0 = std::max(z - 1, f.z), z1 = std::min(z + 1, l.z);
     for (int y = f.y; y <= l.y; ++y) {
       const int y0 = std::max(y - 1, f.y), y1 = std::min(y + 1, l.y);
@@ -169,14 +179,21 @@ void RenderField::buildNormals(const std::vector<T>& codes) {
       auto across = [](int a, int b) { return b - a == 2 ? 0.5f : 1.0f; };
       for (int x = f.x; x <= l.x; ++x) {
         const int x0 = std::max(x - 1, f.x), x1 = std::min(x + 1, l.x);
-        const std::size_t ox = L.offX[x];
-        const glm::vec3 g((at(L.offX[x1] + row) - at(L.offX[x0] + row)) * across(x0, x1),
-                          (at(ox + above) - at(ox + below)) * across(y0, y1),
-                          (at(ox + back) - at(ox + front)) * across(z0, z1));
-        if (g == glm::vec3(0)) continue;
-        // the surface normal points away from higher values
-        normals_[ox + row] = normal_code::encode(-(toWorld * g));
+        const std::size_t ox = L.offX[x], i = std::size_t(x - f.x);
+        gx[i] = (at(L.offX[x1] + row) - at(L.offX[x0] + row)) * across(x0, x1);
+        gy[i] = (at(ox + above) - at(ox + below)) * across(y0, y1);
+        gz[i] = (at(ox + back) - at(ox + front)) * across(z0, z1);
       }
+      if (encodeRow) {
+        encodeRow(glm::value_ptr(toWorld), gx.data(), gy.data(), gz.data(), padded, code.data());
+      } else {
+        for (std::size_t i = 0; i < std::size_t(n); ++i) {
+          const glm::vec3 g(gx[i], gy[i], gz[i]);
+          // the surface normal points away from higher values
+          code[i] = g == glm::vec3(0) ? normal_code::kZero : normal_code::encode(-(toWorld * g));
+        }
+      }
+      for (int x = f.x; x <= l.x; ++x) normals_[L.offX[x] + row] = std::uint16_t(code[std::size_t(x - f.x)]);
     }
   });
 }

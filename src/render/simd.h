@@ -93,6 +93,13 @@ struct LightingData {
 using LightFn = void (*)(const LightingData&, const float* x, const float* y, const float* z, int count,
                          float* diffuse, float* specular);
 
+// RenderField's normals in lanes: for i < count (a multiple of 16), the code
+// normal_code::encode(-(M * g)) gives the gradient g = (gx, gy, gz)[i], or
+// normal_code::kZero where g is zero; M is column-major (m[3 * c + r]). The
+// same float operations in the same order: the same codes.
+using NormalFn = void (*)(const float* m, const float* gx, const float* gy, const float* gz, int count,
+                          int* codes);
+
 // A frame's rays in index space, as PreparedFrame keeps them for its walks.
 // WalkFn is PreparedFrame::walks in lanes, for a frame whose field is the
 // whole volume (no slab, not a part of an MPI whole): the ray from the eye
@@ -120,6 +127,7 @@ struct Kernels {
   int packetLanes;  // rays per packet: the vector width
   PacketFn dvrPacket8, dvrPacket16, shadedPacket8, shadedPacket16, mipPacket8, mipPacket16;
   WalkFn walks;  // null: walked one ray after another
+  NormalFn normals;
 };
 
 // The kernels of `lanes` lanes (8: AVX2, 16: AVX-512; 0: the widest this

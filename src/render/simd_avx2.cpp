@@ -48,6 +48,8 @@ struct Avx2 {
   }
   static F loadu(const float* p) { return _mm256_loadu_ps(p); }
   static void storeu(float* p, F a) { _mm256_storeu_ps(p, a); }
+  static F abs(F a) { return _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a); }
+  static void storeui(int* p, I a) { _mm256_storeu_si256(reinterpret_cast<I*>(p), a); }
   static F max(F a, F b) { return _mm256_max_ps(a, b); }  // a > b ? a : b
   static F negate(F a) { return _mm256_xor_ps(a, set(-0.0f)); }
   static M less(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }

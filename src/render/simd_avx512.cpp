@@ -48,6 +48,8 @@ struct Avx512 {
   static float largest(F v) { return _mm512_reduce_max_ps(v); }
   static F loadu(const float* p) { return _mm512_loadu_ps(p); }
   static void storeu(float* p, F a) { _mm512_storeu_ps(p, a); }
+  static F abs(F a) { return _mm512_castsi512_ps(_mm512_and_si512(_mm512_castps_si512(a), _mm512_set1_epi32(0x7FFFFFFF))); }
+  static void storeui(int* p, I a) { _mm512_storeu_si512(p, a); }
   static F max(F a, F b) { return _mm512_max_ps(a, b); }  // a > b ? a : b
   static F negate(F a) { return _mm512_castsi512_ps(_mm512_xor_si512(_mm512_castps_si512(a), seti(int(0x80000000u)))); }
   static M less(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }

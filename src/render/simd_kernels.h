@@ -15,6 +15,7 @@
 
 #include <cstdint>
 
+#include "render/normal_code.h"
 #include "render/simd.h"
 
 namespace vol2::simd {
@@ -316,6 +317,35 @@ void light(const LightingData& L, const float* x, const float* y, const float* z
       s = V::add(s, V::mul(intensity, power<V>(V::max(dot<V>(nx, ny, nz, light + 3), zero), L.shininess)));
     }
     V::storeu(diffuse + i, d), V::storeu(specular + i, s);
+  }
+}
+
+// simd.h's NormalFn: normal_code::encode, V::kLanes normals at a time.
+template <class V>
+void normalCodes(const float* m, const float* gx, const float* gy, const float* gz, int count, int* codes) {
+  using FV = typename V::F;
+  const FV zero = V::set(0.0f), one = V::set(1.0f), half = V::set(0.5f), last = V::set(float(normal_code::kSide - 1));
+  auto sign = [&](FV v) { return V::choose(V::greater(zero, v), V::set(-1.0f), one); };  // signNotZero
+  auto cell = [&](FV a) {  // roundToCell (a >= 0): the whole part, and one more from a half up
+    const auto whole = V::truncate(a);
+    return V::addi(whole, V::choosei(V::notLess(V::sub(a, V::toFloat(whole)), half), V::seti(1), V::seti(0)));
+  };
+  for (int i = 0; i < count; i += V::kLanes) {
+    const FV x = V::loadu(gx + i), y = V::loadu(gy + i), z = V::loadu(gz + i);
+    const unsigned moves = ~(V::equal(x, zero) & V::equal(y, zero) & V::equal(z, zero));
+    auto row = [&](int r) {  // -(M * g)[r], as glm's mat3 * vec3
+      return V::negate(V::add(V::add(V::mul(V::set(m[r]), x), V::mul(V::set(m[3 + r]), y)), V::mul(V::set(m[6 + r]), z)));
+    };
+    const FV nx = row(0), ny = row(1), nz = row(2);
+    const FV l1 = V::add(V::add(V::abs(nx), V::abs(ny)), V::abs(nz));
+    FV u = V::div(nx, l1), v = V::div(ny, l1);
+    const unsigned below = V::greater(zero, nz);  // the lower half folds over
+    const FV fu = V::mul(V::sub(one, V::abs(v)), sign(u)), fv = V::mul(V::sub(one, V::abs(u)), sign(v));
+    u = V::choose(below, fu, u), v = V::choose(below, fv, v);
+    const auto cu = cell(V::mul(V::add(V::mul(u, half), half), last));
+    const auto cv = cell(V::mul(V::add(V::mul(v, half), half), last));
+    const auto code = V::addi(V::mullo(cu, V::seti(normal_code::kSide)), cv);
+    V::storeui(codes + i, V::choosei(moves & V::greater(l1, zero), code, V::seti(normal_code::kZero)));
   }
 }
 

@@ -280,7 +280,8 @@ constexpr Kernels kernelsOf() {
           &compositePacketOf<V, true, true>,
           &mipPacketOf<V, false>,
           &mipPacketOf<V, true>,
-          nullptr};
+          nullptr,
+          &normalCodes<V>};
 }
 
 }  // namespace
