@@ -134,11 +134,15 @@ void RenderField::quantize(const Volume& v, std::vector<T>& out) {
 template <class T>
 void RenderField::fillAprons(std::vector<T>& slots) const {
   const BrickLayout& L = layout_;
+  const int lastOfFirst = std::min(L.first.x + BrickLayout::kBrick - 1, L.last.x);  // the first brick's apron
   parallelFor(L.last.z - L.first.z + 1, 0, [&](int dz, unsigned) {
     int z = L.first.z + dz;
-    for (int y = L.first.y; y <= L.last.y; ++y)
-      for (int x = L.first.x; x <= L.last.x; ++x)
-        if (L.apronAfter(x)) slots[L.address(x, y, z) + 1] = slots[L.address(std::min(x + 1, L.last.x), y, z)];
+    for (int y = L.first.y; y <= L.last.y; ++y) {
+      const std::size_t row = std::size_t(L.offY[y]) + L.offZ[z];
+      // the apronAfter positions only: each brick's last voxel, and the row's
+      for (int x = lastOfFirst; x <= L.last.x; x = x == L.last.x ? x + 1 : std::min(x + BrickLayout::kBrick, L.last.x))
+        slots[L.offX[x] + row + 1] = slots[L.offX[std::min(x + 1, L.last.x)] + row];
+    }
   });
 }
 
@@ -205,19 +209,31 @@ void RenderField::buildMacrocells() {
   std::size_t n = std::size_t(cells_.cells.x) * cells_.cells.y * cells_.cells.z;
   cells_.lo.assign(n, 0);
   cells_.hi.assign(n + simd::kGatherPad, 0);  // padded for the packet kernels' 4-byte gathers
+  if (wide())
+    buildMacrocells(codes16_);
+  else
+    buildMacrocells(codes8_);
+}
+
+template <class T>
+void RenderField::buildMacrocells(const std::vector<T>& codes) {
+  constexpr int c = Macrocells::kCell;
+  const BrickLayout& L = layout_;
   parallelFor(cells_.cells.z, 0, [&](int cz, unsigned) {
     for (int cy = 0; cy < cells_.cells.y; ++cy)
       for (int cx = 0; cx < cells_.cells.x; ++cx) {
-        float vlo = std::numeric_limits<float>::max(), vhi = 0;
+        T vlo = std::numeric_limits<T>::max(), vhi = 0;
         // over the stored voxels: a sample of this slab reads no others
-        glm::ivec3 lo = glm::max(glm::ivec3(cx, cy, cz) * c, layout_.first);
-        glm::ivec3 hi = glm::min(glm::ivec3(cx, cy, cz) * c + c, layout_.last);
+        glm::ivec3 lo = glm::max(glm::ivec3(cx, cy, cz) * c, L.first);
+        glm::ivec3 hi = glm::min(glm::ivec3(cx, cy, cz) * c + c, L.last);
         for (int z = lo.z; z <= hi.z; ++z)
-          for (int y = lo.y; y <= hi.y; ++y)
+          for (int y = lo.y; y <= hi.y; ++y) {
+            const std::size_t row = std::size_t(L.offY[y]) + L.offZ[z];
             for (int x = lo.x; x <= hi.x; ++x) {
-              float v = codeAt(x, y, z);
+              const T v = codes[L.offX[x] + row];
               vlo = std::min(vlo, v), vhi = std::max(vhi, v);
             }
+          }
         std::size_t i = cells_.index(cx, cy, cz);
         if (vlo > vhi) vlo = vhi = 0;  // nothing stored here: never visited
         cells_.lo[i] = std::uint16_t(vlo);

@@ -110,6 +110,7 @@ class RenderField {
   template <class T> void buildNormals(const std::vector<T>& codes);
   template <class T> void fillAprons(std::vector<T>& slots) const;
   void buildMacrocells();
+  template <class T> void buildMacrocells(const std::vector<T>& codes);
 
   glm::dmat4 worldToIndex_;
   glm::dvec3 spacing_;
