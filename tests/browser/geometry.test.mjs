@@ -215,11 +215,20 @@ test('the cut plane clips, moves with its slider and with a ctrl-drag, coarse wh
   await page.mouse.up();
   await page.keyboard.up('Control');
   await page.waitForFunction((v) => window.vol2Viewer.version > v, since, { timeout: 10000 });
-  await page.waitForFunction(() => {
-    const w = window.vol2Viewer;
-    return w.last && w.last.converged && w.last.version === w.version;
-  }, null, { timeout: 30000 });
-  const pointAfter = (await state()).cut.point;
+  // the page sends the plane once per animation frame, so on a busy machine
+  // the frames of an early move's position may converge before the last
+  // move's position is sent: wait until the plane stays where it is
+  let pointAfter = null;
+  for (let tries = 0; tries < 20; ++tries) {
+    await page.waitForFunction(() => {
+      const w = window.vol2Viewer;
+      return w.last && w.last.converged && w.last.version === w.version;
+    }, null, { timeout: 30000 });
+    const point = (await state()).cut.point;
+    if (pointAfter && point.every((c, i) => c === pointAfter[i])) break;
+    pointAfter = point;
+    await page.waitForTimeout(300);
+  }
   const shift = Math.hypot(...sub(pointAfter, pointBefore));
   assert.ok(shift > 1, `the plane moved ${shift} mm`);
   assert.deepEqual(await view(), cameraBefore, 'the camera did not move');
