@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -79,10 +78,7 @@ RenderField::RenderField(const Volume& v, const Slab& slab)
   } else {
     quantize(v, codes16_);
   }
-  if (wide())
-    fillAprons(codes16_);
-  else
-    fillAprons(codes8_);
+  withCodes([&](auto& codes) { fillAprons(codes); });
   buildNormals();
   fillAprons(normals_);
   buildMacrocells();
@@ -148,10 +144,7 @@ void RenderField::fillAprons(std::vector<T>& slots) const {
 
 void RenderField::buildNormals() {
   normals_.assign(layout_.size + simd::kGatherPad, normal_code::kZero);
-  if (wide())
-    buildNormals(codes16_);
-  else
-    buildNormals(codes8_);
+  withCodes([&](const auto& codes) { buildNormals(codes); });
 }
 
 // Central differences, one-sided at the faces of what is stored, a row at a
@@ -209,10 +202,7 @@ void RenderField::buildMacrocells() {
   std::size_t n = std::size_t(cells_.cells.x) * cells_.cells.y * cells_.cells.z;
   cells_.lo.assign(n, 0);
   cells_.hi.assign(n + simd::kGatherPad, 0);  // padded for the packet kernels' 4-byte gathers
-  if (wide())
-    buildMacrocells(codes16_);
-  else
-    buildMacrocells(codes8_);
+  withCodes([&](const auto& codes) { buildMacrocells(codes); });
 }
 
 template <class T>

@@ -99,12 +99,9 @@ class RenderField {
 
   std::size_t bytes() const;
 
-  float codeAt(int x, int y, int z) const {
-    std::size_t a = layout_.address(x, y, z);
-    return wide() ? float(codes16_[a]) : float(codes8_[a]);
-  }
-
  private:
+  // f(the codes), of whichever width this field holds
+  template <class F> void withCodes(F&& f) { wide() ? f(codes16_) : f(codes8_); }
   template <class T> void quantize(const Volume& v, std::vector<T>& out);
   void buildNormals();
   template <class T> void buildNormals(const std::vector<T>& codes);
