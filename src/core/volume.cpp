@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "vol2/error.h"
 
@@ -49,8 +50,14 @@ double Volume::stored(std::size_t i) const {
 template <class T>
 static std::array<double, 2> minMax(const T* p, std::size_t n) {
   if (n == 0) return {0, 0};
-  auto [lo, hi] = std::minmax_element(p, p + n);
-  return {double(*lo), double(*hi)};
+  if constexpr (std::is_integral_v<T>) {  // a loop the compiler puts in vector lanes (minmax_element's is not)
+    T lo = p[0], hi = p[0];
+    for (std::size_t i = 1; i < n; ++i) lo = std::min(lo, p[i]), hi = std::max(hi, p[i]);
+    return {double(lo), double(hi)};
+  } else {  // as minmax_element orders NaNs
+    auto [lo, hi] = std::minmax_element(p, p + n);
+    return {double(*lo), double(*hi)};
+  }
 }
 
 std::array<double, 2> Volume::storedRange() const {
