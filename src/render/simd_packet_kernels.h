@@ -130,19 +130,26 @@ struct BrickPrefetch {
 // Either way the same lanes contribute: the image does not depend on it.
 template <class V>
 struct LookFirst {
-  bool early = false;                // this iteration reads the cells first
-  typename V::I reach = V::seti(0);  // composite: the cells' emptyDistance
-  std::uint64_t unread = 0;          // samples passed over unread (counted as skipped)
+  bool early = false;        // this iteration reads the cells first
+  std::uint64_t unread = 0;  // samples passed over unread (counted as skipped)
 
-  // The lanes to read of `going`, less those whose cells are known `useless`.
-  unsigned read(unsigned going, unsigned useless) {
+  // At an iteration's start: the lanes to read of `going`. `cells()` reads
+  // the lanes' cells, `useless()` then gives the going lanes among them that
+  // cannot contribute.
+  template <class Cells, class Useless>
+  unsigned read(unsigned going, Cells&& cells, Useless&& useless) {
     if (!early) return going;
-    const unsigned r = going & ~useless;
+    cells();
+    const unsigned r = going & ~useless();
     unread += unsigned(std::popcount(going ^ r));
     return r;
   }
-  // The iteration's useless going lanes, which decide the next one's order.
-  unsigned useless(unsigned lanes) {
+  // At its end: the lanes to leap from (the cells read now where they were
+  // not read first), which decide the next iteration's order.
+  template <class Cells, class Useless>
+  unsigned leap(Cells&& cells, Useless&& useless) {
+    if (!early) cells();
+    const unsigned lanes = useless();
     early = lanes != 0;
     return lanes;
   }
@@ -165,23 +172,23 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
   std::uint64_t samples = 0;
   unsigned done = 0;
   Lanes<V> L;
-  // With Skip: each lane's cell's emptyDistance, read before the lanes'
-  // voxels (LookFirst) while the iteration before had lanes in inactive
-  // cells, else after.
+  // With Skip: the lanes' cells' emptyDistance, read before their voxels or
+  // after as LookFirst decides; lanes in inactive cells leap over the empty
+  // blocks around them.
+  typename V::I reach = V::seti(0);
   LookFirst<V> look;
-  auto next = [&] {  // the going lanes in inactive cells leap over the empty blocks around them
-    if constexpr (!Skip) return w.next(0, L, V::seti(0));
-    if (!look.early) look.reach = emptyDistance<V>(F, L);
-    w.next(look.useless(~V::equali(look.reach, V::seti(0)) & w.going), L, look.reach);
+  auto cells = [&] { reach = emptyDistance<V>(F, L); };
+  auto inactive = [&] { return ~V::equali(reach, V::seti(0)) & w.going; };
+  auto next = [&] {
+    const unsigned leaping = Skip ? look.leap(cells, inactive) : 0u;  // reads reach first: its own statement
+    w.next(leaping, L, reach);
   };
   BrickPrefetch<Wide> prefetch;
   for (; w.going; next()) {
     prefetch.template ahead<V>(F, P, w.k, Shaded);
     const FV t = w.distance();
     w.locateAt(F, t, L);
-    if constexpr (Skip)
-      if (look.early) look.reach = emptyDistance<V>(F, L);
-    const unsigned read = look.read(w.going, ~V::equali(look.reach, V::seti(0)));
+    const unsigned read = look.read(w.going, cells, inactive);
     samples += unsigned(std::popcount(read));
     readValues<V, Wide>(F, L, read);
     const auto bin = lutBins<V>(F, L.value);
@@ -230,19 +237,14 @@ void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   unsigned done = 0;
   Lanes<V> L;
   LookFirst<V> look;
-  auto cellHi = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
-  auto below = [&] {  // lanes whose cell's highest code is no more than their maximum
-    if (!look.early) cellHi();
-    return look.useless(V::notGreater(hi, max) & w.going);
-  };
+  auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
+  auto below = [&] { return V::notGreater(hi, max) & w.going; };  // lanes whose cell's highest code is <= their maximum
   BrickPrefetch<Wide> prefetch;
-  for (; w.going; w.next(Skip ? below() : 0u, L, V::seti(1))) {
+  for (; w.going; w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1))) {
     prefetch.template ahead<V>(F, P, w.k, false);
     const FV t = w.distance();
     w.locateAt(F, t, L);
-    if constexpr (Skip)
-      if (look.early) cellHi();
-    const unsigned read = look.read(w.going, V::notGreater(hi, max));
+    const unsigned read = look.read(w.going, cells, below);
     samples += unsigned(std::popcount(read));
     readValues<V, Wide>(F, L, read);
     const unsigned raise = V::greater(L.value, max) & read;
