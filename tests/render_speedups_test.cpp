@@ -365,7 +365,8 @@ bool sameSegment(const RaySegment& a, const RaySegment& b) {
          a.surfaces == b.surfaces;
 }
 
-// Packets of any size (a lane per ray, the lanes past n empty) give each ray
+// Batches of any size (a lane per ray, the lanes past n empty; beyond the
+// lanes, each lane taking the next ray when its own is done) give each ray
 // the segment it gets cast alone, bit for bit, whatever the rays: scattered
 // over and beyond the image (rays that miss the volume, rays that end at
 // once, long ones beside short ones), across empty space and a slab, 8- and
@@ -385,11 +386,12 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
           const Frame frame = r.prepare(Camera::fit(v, 35, 20), o);
           std::size_t differing = 0, checked = 0;
           RenderStats stats;
-          for (int n = 1; n <= 16; ++n) {
-            double x[16], y[16];
-            RaySegment together[16];
+          for (int n : {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 31, 64, 150}) {
+            const std::size_t count = std::size_t(n);
+            std::vector<double> x(count), y(count);
+            std::vector<RaySegment> together(count);
             for (int i = 0; i < n; ++i) x[i] = anywhere(random), y[i] = anywhere(random);
-            frame.castMany(x, y, n, together, stats, {});
+            frame.castMany(x.data(), y.data(), n, together.data(), stats, {});
             for (int i = 0; i < n; ++i, ++checked) differing += !sameSegment(together[i], frame.cast(x[i], y[i], stats));
           }
           EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " of " << checked;

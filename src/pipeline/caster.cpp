@@ -158,16 +158,32 @@ class Caster {
   }
 
   // The square with its replicated far edges (shared with the neighbours, so
-  // no seams), sampled coarsely and refined where samples differ. Its rounds'
-  // positions lie apart, their rays of unlike lengths: cast one by one (as
-  // packets they take longer).
+  // no seams), sampled coarsely and refined where samples differ, each
+  // round's rays cast together.
   AdaptiveSquare sampleAdaptively(const SampleRect& rect, RenderStats& stats) {
-    const int s = grid_.spacing;
-    const SquareSampling q = squareSampling(spec_);
-    auto castAt = [&](int x, int y) {
-      return sampleOf(castRay((rect.x0 + x) * double(s) + 0.5, (rect.y0 + y) * double(s) + 0.5, stats));
-    };
-    return sampleSquare(q.side, q.coarse, q.mode, q.threshold, q.surfaces, castAt);
+    SquareRefinement refinement = squareSampling(spec_).start();
+    std::vector<RaySegment> segments;
+    std::vector<SquareSample> samples;
+    while (!refinement.complete()) {
+      castPositions(rect, refinement.wanted(), stats, segments);
+      samples.clear();
+      for (const RaySegment& r : segments) samples.push_back(sampleOf(r));
+      refinement.supply(samples);
+    }
+    return std::move(refinement).result();
+  }
+  // The rays at positions of a square (indices into its (side+1)^2 grid), as
+  // one batch: a round's positions lie apart and their rays are of unlike
+  // lengths, which a batch's lanes take one after another.
+  void castPositions(const SampleRect& rect, const std::vector<int>& positions, RenderStats& stats,
+                     std::vector<RaySegment>& out) const {
+    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
+    const int n = int(positions.size());
+    std::vector<double> x(positions.size()), y(positions.size());
+    for (int i = 0; i < n; ++i)
+      x[i] = (rect.x0 + positions[i] % row) * double(s) + 0.5, y[i] = (rect.y0 + positions[i] / row) * double(s) + 0.5;
+    out.resize(positions.size());
+    frame_->castMany(x.data(), y.data(), n, out.data(), stats, unitTriangles_);
   }
   // The square's first round (its coarse lattice) goes to the square's
   // refiner; the master hears of it as of any unit, so that it hands out
@@ -180,18 +196,13 @@ class Caster {
 
   // Cast positions of a square (indices into its (side+1)^2 grid) and send
   // the segments to `refiner`.
-  template <class Positions>
-  msg::CastCost castRound(int refiner, int unit, int round, const Positions& positions) {
+  msg::CastCost castRound(int refiner, int unit, int round, const std::vector<int>& positions) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     enterUnit(rect);
-    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
     RenderStats stats;
     msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
-    out.segments.reserve(positions.size());
-    for (int i : positions)
-      out.segments.push_back(castRay((rect.x0 + i % row) * double(s) + 0.5, (rect.y0 + i / row) * double(s) + 0.5,
-                                     stats));
+    castPositions(rect, positions, stats, out.segments);
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
     out.cost = {std::chrono::duration<double>(Clock::now() - t0).count(), out.segments.size(), stats.samples,
                 stats.samplesSkipped, stats.raysTerminatedEarly};
@@ -207,7 +218,6 @@ class Caster {
     const double s = grid_.spacing;  // adaptive squares also cast their far edge: one more sample
     unitTriangles_ = frame_->trianglesIn(rect.x0 * s, rect.y0 * s, (rect.x1 + 1) * s, (rect.y1 + 1) * s);
   }
-  RaySegment castRay(double x, double y, RenderStats& stats) const { return frame_->cast(x, y, stats, unitTriangles_); }
 
   Transport& t_;
   NodeMap map_;

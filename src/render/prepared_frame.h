@@ -62,16 +62,14 @@ class PreparedFrame {
   }
 
   // The rays through image points (x[i], y[i]), i < n, into out[i]: as cast()
-  // one by one, or as packets of rays whose pixels lie close together. A
-  // packet costs the same however few of its lanes are rays: fewer than half
-  // are cast one by one (the vector kernel then takes a ray's samples a group at a time).
+  // one by one, or as a batch through the packet kernel (rays whose pixels
+  // lie close together are quickest). A packet costs the same however few of
+  // its lanes are rays: fewer rays than half the lanes are cast one by one
+  // (the vector kernel then takes a ray's samples a group at a time).
   void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
                 const std::vector<std::uint32_t>* triangles = nullptr) const {
-    int i = 0;
-    if (packetCast)
-      for (; n - i >= (packetLanes + 1) / 2; i += packetLanes)
-        packetCast(*this, x + i, y + i, std::min(packetLanes, n - i), out + i, stats);
-    for (; i < n; ++i) out[i] = cast(x[i], y[i], stats, triangles);
+    if (packetCast && n >= (packetLanes + 1) / 2) return packetCast(*this, x, y, n, out, stats);
+    for (int i = 0; i < n; ++i) out[i] = cast(x[i], y[i], stats, triangles);
   }
 
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }

@@ -57,27 +57,31 @@ struct Accum {
 // that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
-// A packet: one ray per lane (up to kPacketLanes), sampled in lockstep, lane
-// j taking its samples first[j]..last[j] one step at a time with the same
-// float operations as its own run would (first > last: none). Neighbouring
-// pixels' rays read neighbouring voxels, and each lane composites its own
-// ray, so no lane waits on another's blend.
+// A batch of rays (any number) for a packet kernel: one ray per lane, the
+// lanes sampled in lockstep, ray i taking its samples first[i]..last[i] one
+// step at a time with the same float operations as its own run would
+// (first > last: none). A lane whose ray is done takes the batch's next ray,
+// so rays of unlike lengths (an adaptive round's, scattered over a square)
+// keep the lanes busy. Neighbouring pixels' rays read neighbouring voxels,
+// and each lane composites its own ray, so no lane waits on another's blend.
+// Every array holds at least kPacketLanes entries (past count: rays with no
+// samples), and the accumulators as many.
 constexpr int kPacketLanes = 16;
 struct PacketRays {
-  alignas(64) float ox[kPacketLanes], oy[kPacketLanes], oz[kPacketLanes];
-  alignas(64) float dx[kPacketLanes], dy[kPacketLanes], dz[kPacketLanes];
-  alignas(64) float t0[kPacketLanes];
-  alignas(64) int first[kPacketLanes], last[kPacketLanes];
+  int count;
+  const float *ox, *oy, *oz, *dx, *dy, *dz, *t0;
+  const int *first, *last;
   float step;
 };
-// Each lane's Accum, as arrays.
+// Each ray's Accum, as arrays of PacketRays::count: the kernel writes the
+// fields its mode keeps (dvr: colour, transmittance and depth; mip: maximum
+// and depth) and leaves the others as they are.
 struct PacketAccum {
-  alignas(64) float r[kPacketLanes], g[kPacketLanes], b[kPacketLanes], a[kPacketLanes];
-  alignas(64) float transmittance[kPacketLanes], depth[kPacketLanes], max[kPacketLanes];
-  std::uint64_t samples, skipped;  // taken and passed over, all lanes together
-  unsigned done;          // bit j: lane j's ray needs no more (see RunFn)
+  float *r, *g, *b, *a, *transmittance, *depth, *max;
+  std::uint64_t samples, skipped;  // taken and passed over, all rays together
+  std::uint64_t done;              // rays that need no more (see RunFn)
 };
-// Samples the packet's rays from their initial state (Accum of a ray with no samples yet).
+// Samples the batch's rays from their initial state (Accum of a ray with no samples yet).
 using PacketFn = void (*)(const FrameData&, const PacketRays&, PacketAccum&);
 
 // Lighting::at (shading_table.h) for unit normals, in lanes: the same float

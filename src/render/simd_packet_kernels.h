@@ -14,20 +14,84 @@
 namespace vol2::simd {
 namespace {
 
-// A packet's rays in lanes, and the positions of their current samples.
+alignas(64) constexpr int kLaneNumbers[kPacketLanes] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
+
+// The rays a batch hands to idle lanes: for the lanes in `lanes` (in lane
+// order) the batch's rays from `from` on, as many as there are.
 template <class V>
+struct NewRays {
+  typename V::F ox, oy, oz, dx, dy, dz, t0;
+  typename V::I first, last, ray;
+  unsigned lanes;  // those that took one
+};
+// Outlined, as scatterLanes: the rare handover stays out of the kernels'
+// loops, whose state (passed by value, never by address) stays in registers.
+template <class V>
+[[gnu::noinline]] NewRays<V> newRays(const PacketRays& P, int from, unsigned lanes) {
+  for (int n = std::popcount(lanes); n > P.count - from; --n)
+    lanes &= ~(1u << (31 - std::countl_zero(lanes)));  // the highest lanes go without
+  auto f = [&](const float* p) { return V::expand(lanes, p + from); };
+  auto i = [&](const int* p) { return V::expandi(lanes, p + from); };
+  return {f(P.ox), f(P.oy), f(P.oz), f(P.dx), f(P.dy), f(P.dz), f(P.t0), i(P.first), i(P.last),
+          V::addi(V::seti(from), V::expandi(lanes, kLaneNumbers)), lanes};
+}
+
+// A batch's rays in lanes, and the positions of their current samples. A
+// lane takes a ray, walks it, and (with Refill) when the ray is done and
+// enough lanes are idle, takes the batch's next one; without, the batch has
+// no more rays than lanes, and lane j walks ray j.
+template <class V, bool Refill>
 struct PacketWalk {
   using FV = typename V::F;
   using IV = typename V::I;
+  static constexpr unsigned kAll = (1u << V::kLanes) - 1;
+  // Idle lanes take new rays once this many are idle (or all are): each
+  // handover costs a call and a blend of every lane's state.
+  static constexpr int kIdleToRefill = 2;
+
+  const PacketRays& P;
   FV ox, oy, oz, dx, dy, dz, t0, step;
   IV k, last;
-  unsigned going;  // lanes whose ray has samples left
+  IV ray;              // the batch index of each lane's ray (without Refill: the lane's)
+  unsigned going = 0;  // lanes whose ray has samples left
+  unsigned held = 0;   // lanes holding a ray whose result is not given back yet
+  int taken = 0;       // the batch's rays handed to lanes so far
   IV skipped = V::seti(0);
 
-  PacketWalk(const PacketRays& P)
-      : ox(V::load(P.ox)), oy(V::load(P.oy)), oz(V::load(P.oz)), dx(V::load(P.dx)), dy(V::load(P.dy)),
-        dz(V::load(P.dz)), t0(V::load(P.t0)), step(V::set(P.step)), k(V::loadi(P.first)), last(V::loadi(P.last)),
-        going(V::greateri(V::addi(last, V::seti(1)), k)) {}
+  // Without Refill the batch's arrays hold a ray (or an empty one) for every lane.
+  explicit PacketWalk(const PacketRays& P)
+      : P(P), ox(V::set(0.0f)), oy(ox), oz(ox), dx(ox), dy(ox), dz(ox), t0(ox), step(V::set(P.step)),
+        k(V::seti(0)), last(V::seti(-1)), ray(V::loadi(kLaneNumbers)) {
+    if constexpr (!Refill) {
+      ox = V::loadu(P.ox), oy = V::loadu(P.oy), oz = V::loadu(P.oz);
+      dx = V::loadu(P.dx), dy = V::loadu(P.dy), dz = V::loadu(P.dz), t0 = V::loadu(P.t0);
+      k = V::loadui(P.first), last = V::loadui(P.last);
+      going = V::greateri(V::addi(last, V::seti(1)), k), held = kAll, taken = P.count;
+    }
+  }
+
+  // The idle lanes, when it is time for them to take new rays: none while
+  // fewer than kIdleToRefill are idle and others still go, or no ray is left.
+  unsigned idle() const {
+    if (taken >= P.count) return 0;
+    const unsigned lanes = kAll & ~going;
+    return going && std::popcount(lanes) < kIdleToRefill ? 0u : lanes;
+  }
+  // The lanes in `lanes` take the batch's next rays in order, as many as are
+  // left; returns those that took one.
+  unsigned take(unsigned lanes) {
+    const NewRays<V> n = newRays<V>(P, taken, lanes);
+    const unsigned m = n.lanes;
+    ox = V::choose(m, n.ox, ox), oy = V::choose(m, n.oy, oy), oz = V::choose(m, n.oz, oz);
+    dx = V::choose(m, n.dx, dx), dy = V::choose(m, n.dy, dy), dz = V::choose(m, n.dz, dz);
+    t0 = V::choose(m, n.t0, t0);
+    k = V::choosei(m, n.first, k), last = V::choosei(m, n.last, last);
+    if constexpr (Refill) ray = V::choosei(m, n.ray, ray);
+    taken += std::popcount(m);
+    held |= m;
+    going = (going & ~m) | (m & V::greateri(V::addi(last, V::seti(1)), k));
+    return m;
+  }
   // RayWalk::distance and RayWalk::at of each lane's sample k
   FV distance() const { return V::add(t0, V::mul(V::toFloat(k), step)); }
   // locate() at each lane's sample at distance t (its voxels are read apart, as LookFirst decides)
@@ -84,13 +148,15 @@ struct BrickPrefetch {
   static constexpr unsigned kEvery = 4;
   static constexpr int kAhead = 12;
 
-  template <class V>
-  void ahead(const FrameData& F, const PacketRays& P, typename V::I k, bool normals) {
+  template <class V, bool Refill>
+  void ahead(const FrameData& F, const PacketWalk<V, Refill>& w, bool normals) {
     if (tick++ % kEvery != 0) return;
-    alignas(64) int at[V::kLanes];
-    V::storei(at, k);
-    lane(F, P, 0, 0, at[0], normals);
-    lane(F, P, 1, V::kLanes - 1, at[V::kLanes - 1], normals);
+    alignas(64) int at[V::kLanes], ray[V::kLanes];
+    V::storei(at, w.k);
+    if constexpr (Refill) V::storei(ray, w.ray);
+    else ray[0] = 0, ray[V::kLanes - 1] = V::kLanes - 1;
+    lane(F, w.P, 0, ray[0], at[0], normals);
+    lane(F, w.P, 1, ray[V::kLanes - 1], at[V::kLanes - 1], normals);
   }
 
  private:
@@ -99,7 +165,7 @@ struct BrickPrefetch {
     const int l = (i < F.first[a] ? F.first[a] : i > F.last[a] ? F.last[a] : i) - F.first[a];
     return (l >> 3) * F.brickStride[a];
   }
-  void lane(const FrameData& F, const PacketRays& P, int corner, int j, int k, bool normals) {
+  void lane(const FrameData& F, const PacketRays& P, int corner, int j, int k, bool normals) {  // ray j
     const float t = P.t0[j] + float(k + kAhead) * P.step;
     const int brick = brickPart(F, 0, index(P.ox[j] + t * P.dx[j])) + brickPart(F, 1, index(P.oy[j] + t * P.dy[j])) +
                       brickPart(F, 2, index(P.oz[j] + t * P.dz[j]));
@@ -161,16 +227,58 @@ inline typename V::I emptyDistance(const FrameData& F, const Lanes<V>& L) {
   return V::andi(V::template gather<1>(F.cellEmpty, L.cell), V::seti(0xFF));
 }
 
+// Hands a batch's rays to the lanes as they fall idle: `give(lanes)` writes
+// out the results of the lanes' rays, `start(lanes)` sets the lanes that took
+// a new ray to a ray's initial state.
+template <class V, bool Refill, class Give, class Start>
+inline void refill(PacketWalk<V, Refill>& w, Give&& give, Start&& start) {
+  unsigned idle = w.idle();
+  if (!idle) [[likely]] return;
+  do {
+    if (const unsigned done = w.held & idle) give(done), w.held &= ~done;
+    start(w.take(idle));
+  } while ((idle = w.idle()) != 0);
+}
+
+// Results of N kinds, a vector each.
+template <class V, int N>
+struct LaneResults {
+  typename V::F v[N];
+};
+// The lanes' values written to out[c][ray of the lane].
+template <class V, int N>
+[[gnu::noinline]] void scatterLanes(unsigned lanes, typename V::I ray, LaneResults<V, N> v, float* const (&out)[N]) {
+  alignas(64) float at[N][V::kLanes];
+  alignas(64) int rays[V::kLanes];
+  V::storei(rays, ray);
+  for (int c = 0; c < N; ++c) V::store(at[c], v.v[c]);
+  for (; lanes; lanes &= lanes - 1) {
+    const int j = std::countr_zero(lanes), i = rays[j];
+    for (int c = 0; c < N; ++c) out[c][i] = at[c][j];
+  }
+}
+
+// ... at once for a walk without Refill (lane j: ray j, every lane's slot there).
+template <bool Refill, class V, int N>
+inline void giveLanes(const PacketWalk<V, Refill>& w, unsigned lanes, const LaneResults<V, N>& v, float* const (&out)[N]) {
+  if constexpr (Refill) scatterLanes<V, N>(lanes, w.ray, v, out);
+  else
+    for (int c = 0; c < N; ++c) V::storeu(out[c], v.v[c]);
+}
+
 // dvr (FrontToBack::add per lane), and with Shaded dvr-shaded.
 // With Skip (FrameData::cellEmpty), lanes in inactive cells leap over the empty block around them.
-template <class V, bool Wide, bool Shaded, bool Skip>
-void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
+// Flattened, as mipPacket: four variants of each kernel are past what GCC
+// inlines on its own, and a helper left outlined would take a sample's state
+// through memory (the handover's two outlined helpers are marked so).
+template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
+[[gnu::flatten]] void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
-  PacketWalk<V> w(P);
-  const FV one = V::set(1.0f), half = V::set(0.5f), floor = V::set(F.transmittanceFloor), inf = V::set(kInf);
-  FV r = V::set(0.0f), g = r, b = r, a = r, transmittance = one, depth = inf;
-  std::uint64_t samples = 0;
-  unsigned done = 0;
+  PacketWalk<V, Refill> w(P);
+  const FV zero = V::set(0.0f), one = V::set(1.0f), half = V::set(0.5f), floor = V::set(F.transmittanceFloor),
+           inf = V::set(kInf);
+  FV r = zero, g = r, b = r, a = r, transmittance = one, depth = inf;
+  std::uint64_t samples = 0, done = 0;
   Lanes<V> L;
   // With Skip: the lanes' cells' emptyDistance, read before their voxels or
   // after as LookFirst decides; lanes in inactive cells leap over the empty
@@ -179,13 +287,23 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
   LookFirst<V> look;
   auto cells = [&] { reach = emptyDistance<V>(F, L); };
   auto inactive = [&] { return ~V::equali(reach, V::seti(0)) & w.going; };
+  auto give = [&](unsigned lanes) {
+    giveLanes<Refill>(w, lanes, LaneResults<V, 6>{{r, g, b, a, transmittance, depth}},
+                      {out.r, out.g, out.b, out.a, out.transmittance, out.depth});
+  };
+  auto start = [&](unsigned lanes) {
+    r = V::choose(lanes, zero, r), g = V::choose(lanes, zero, g), b = V::choose(lanes, zero, b);
+    a = V::choose(lanes, zero, a), transmittance = V::choose(lanes, one, transmittance);
+    depth = V::choose(lanes, inf, depth);
+  };
   auto next = [&] {
     const unsigned leaping = Skip ? look.leap(cells, inactive) : 0u;  // reads reach first: its own statement
     w.next(leaping, L, reach);
+    if constexpr (Refill) refill(w, give, start);
   };
   BrickPrefetch<Wide> prefetch;
-  for (; w.going; next()) {
-    prefetch.template ahead<V>(F, P, w.k, Shaded);
+  for (refill(w, give, start); w.going; next()) {
+    prefetch.ahead(F, w, Shaded);
     const FV t = w.distance();
     w.locateAt(F, t, L);
     const unsigned read = look.read(w.going, cells, inactive);
@@ -216,10 +334,9 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
     const unsigned halves = V::lessOrEqual(transmittance, half) & V::equal(depth, inf) & show;
     depth = V::choose(halves, t, depth);
     const unsigned stops = V::notGreater(transmittance, floor) & show;
-    done |= stops, w.going &= ~stops;
+    done += unsigned(std::popcount(stops)), w.going &= ~stops;
   }
-  V::store(out.r, r), V::store(out.g, g), V::store(out.b, b), V::store(out.a, a);
-  V::store(out.transmittance, transmittance), V::store(out.depth, depth);
+  give(w.held);
   out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
@@ -227,21 +344,26 @@ void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) 
 // ray stops once its maximum reaches the top of the range.
 // With Skip (FrameData::cellHi), lanes in cells that cannot raise their
 // maximum leap to the cell's end (and, as LookFirst tells, are not read).
-template <class V, bool Wide, bool Skip>
-void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
+template <class V, bool Wide, bool Skip, bool Refill>
+[[gnu::flatten]] void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
-  PacketWalk<V> w(P);
-  const FV top = V::set(F.maxCode);
-  FV max = V::set(-1.0f), depth = V::set(kInf), hi = top;
-  std::uint64_t samples = 0;
-  unsigned done = 0;
+  PacketWalk<V, Refill> w(P);
+  const FV top = V::set(F.maxCode), none = V::set(-1.0f), inf = V::set(kInf);
+  FV max = none, depth = inf, hi = top;
+  std::uint64_t samples = 0, done = 0;
   Lanes<V> L;
   LookFirst<V> look;
   auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
   auto below = [&] { return V::notGreater(hi, max) & w.going; };  // lanes whose cell's highest code is <= their maximum
+  auto give = [&](unsigned lanes) { giveLanes<Refill>(w, lanes, LaneResults<V, 2>{{max, depth}}, {out.max, out.depth}); };
+  auto start = [&](unsigned lanes) { max = V::choose(lanes, none, max), depth = V::choose(lanes, inf, depth); };
+  auto next = [&] {
+    w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1));
+    if constexpr (Refill) refill(w, give, start);
+  };
   BrickPrefetch<Wide> prefetch;
-  for (; w.going; w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1))) {
-    prefetch.template ahead<V>(F, P, w.k, false);
+  for (refill(w, give, start); w.going; next()) {
+    prefetch.ahead(F, w, false);
     const FV t = w.distance();
     w.locateAt(F, t, L);
     const unsigned read = look.read(w.going, cells, below);
@@ -250,20 +372,28 @@ void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
     const unsigned raise = V::greater(L.value, max) & read;
     max = V::choose(raise, L.value, max), depth = V::choose(raise, t, depth);
     const unsigned stops = V::notLess(max, top) & w.going;
-    done |= stops, w.going &= ~stops;
+    done += unsigned(std::popcount(stops)), w.going &= ~stops;
   }
-  V::store(out.max, max), V::store(out.depth, depth);
+  give(w.held);
   out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
-// The packet kernels as PacketFn: skipping where the frame judges cells.
+// The packet kernels as PacketFn: skipping where the frame judges cells,
+// handing rays over to idle lanes where the batch has more rays than lanes
+// (a block's rays fill the lanes once, and its loop does without the check).
 template <class V, bool Wide, bool Shaded>
 void compositePacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
-  F.cellActive ? compositePacket<V, Wide, Shaded, true>(F, P, out) : compositePacket<V, Wide, Shaded, false>(F, P, out);
+  const bool many = P.count > V::kLanes;
+  if (F.cellActive)
+    many ? compositePacket<V, Wide, Shaded, true, true>(F, P, out) : compositePacket<V, Wide, Shaded, true, false>(F, P, out);
+  else
+    many ? compositePacket<V, Wide, Shaded, false, true>(F, P, out) : compositePacket<V, Wide, Shaded, false, false>(F, P, out);
 }
 template <class V, bool Wide>
 void mipPacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
-  F.cellActive ? mipPacket<V, Wide, true>(F, P, out) : mipPacket<V, Wide, false>(F, P, out);
+  const bool many = P.count > V::kLanes;
+  if (F.cellActive) many ? mipPacket<V, Wide, true, true>(F, P, out) : mipPacket<V, Wide, true, false>(F, P, out);
+  else many ? mipPacket<V, Wide, false, true>(F, P, out) : mipPacket<V, Wide, false, false>(F, P, out);
 }
 
 template <class V>
