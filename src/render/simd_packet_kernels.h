@@ -24,10 +24,11 @@ struct NewRays {
   typename V::I first, last, ray;
   unsigned lanes;  // those that took one
 };
-// Outlined, as scatterLanes: the rare handover stays out of the kernels'
-// loops, whose state (passed by value, never by address) stays in registers.
+// Inlined (as scatterLanes) though reached only at a handover: a call in the
+// kernels' loops makes every vector register caller-saved there (measured:
+// adaptive levels 2-5% slower outlined).
 template <class V>
-[[gnu::noinline]] NewRays<V> newRays(const PacketRays& P, int from, unsigned lanes) {
+inline NewRays<V> newRays(const PacketRays& P, int from, unsigned lanes) {
   for (int n = std::popcount(lanes); n > P.count - from; --n)
     lanes &= ~(1u << (31 - std::countl_zero(lanes)));  // the highest lanes go without
   auto f = [&](const float* p) { return V::expand(lanes, p + from); };
@@ -46,7 +47,7 @@ struct PacketWalk {
   using IV = typename V::I;
   static constexpr unsigned kAll = (1u << V::kLanes) - 1;
   // Idle lanes take new rays once this many are idle (or all are): each
-  // handover costs a call and a blend of every lane's state.
+  // handover costs a blend of every lane's state.
   static constexpr int kIdleToRefill = 2;
 
   const PacketRays& P;
@@ -247,7 +248,7 @@ struct LaneResults {
 };
 // The lanes' values written to out[c][ray of the lane].
 template <class V, int N>
-[[gnu::noinline]] void scatterLanes(unsigned lanes, typename V::I ray, LaneResults<V, N> v, float* const (&out)[N]) {
+inline void scatterLanes(unsigned lanes, typename V::I ray, LaneResults<V, N> v, float* const (&out)[N]) {
   alignas(64) float at[N][V::kLanes];
   alignas(64) int rays[V::kLanes];
   V::storei(rays, ray);
@@ -270,7 +271,7 @@ inline void giveLanes(const PacketWalk<V, Refill>& w, unsigned lanes, const Lane
 // With Skip (FrameData::cellEmpty), lanes in inactive cells leap over the empty block around them.
 // Flattened, as mipPacket: four variants of each kernel are past what GCC
 // inlines on its own, and a helper left outlined would take a sample's state
-// through memory (the handover's two outlined helpers are marked so).
+// through memory.
 template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
 [[gnu::flatten]] void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
