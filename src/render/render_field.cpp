@@ -159,7 +159,7 @@ void RenderField::buildNormals(const std::vector<T>& codes) {
   const glm::mat3 toWorld(gradientToWorld_);
   const simd::Kernels* kernels = simd::kernels();
   const simd::NormalFn encodeRow = kernels ? kernels->normals : nullptr;
-  const int n = l.x - f.x + 1, padded = (n + 15) / 16 * 16;  // NormalFn takes whole groups of 16
+  const int n = l.x - f.x + 1, padded = simd::wholeGroups(n);  // as NormalFn takes them
   parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
     const std::size_t slots = std::size_t(padded);
     std::vector<float> gx(slots, 0.0f), gy = gx, gz = gx;

@@ -45,7 +45,7 @@ glm::vec2 Lighting::at(glm::vec3 n) const {
 // The unit normal of every code, decoded once for the process, as three
 // arrays padded to a whole number of vector groups.
 struct Directions {
-  static constexpr int kPadded = (normal_code::kCount + 15) / 16 * 16;
+  static constexpr int kPadded = simd::wholeGroups(normal_code::kCount);
   std::vector<float> x, y, z;
   Directions() : x(kPadded, 0.0f), y(kPadded, 0.0f), z(kPadded, 0.0f) {
     for (int code = 0; code < normal_code::kCount; ++code) {
@@ -80,9 +80,9 @@ class DirectionLight {
   }
   void operator()(int first, int count, float* diffuse, float* specular) const {
     const Directions& n = directions();
-    if (light_) {  // a whole number of groups: the directions are padded, the chunk is a multiple of 16
+    if (light_) {  // a whole number of groups: the directions are padded, the chunk is whole groups
       const std::size_t at = std::size_t(first);
-      light_(data_, &n.x[at], &n.y[at], &n.z[at], (count + 15) / 16 * 16, diffuse, specular);
+      light_(data_, &n.x[at], &n.y[at], &n.z[at], simd::wholeGroups(count), diffuse, specular);
       return;
     }
     for (int i = 0; i < count; ++i) {

@@ -48,6 +48,11 @@ struct Accum {
   float transmittance;  // 1 - rgba[3] as FrontToBack keeps it
 };
 
+// The lanes of the widest kernels (AVX-512): a packet holds at most this
+// many rays, and LightFn and NormalFn take counts in whole groups of it.
+constexpr int kMaxLanes = 16;
+constexpr int wholeGroups(int n) { return (n + kMaxLanes - 1) / kMaxLanes * kMaxLanes; }
+
 // Takes samples k in [k, end) (all inside the volume); returns how many were
 // taken, and sets `done` when the ray needs no more (opaque, or the maximum
 // reached the top of the range). With FrameData::cellActive, they may also
@@ -66,7 +71,7 @@ using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, 
 // and each lane composites its own ray, so no lane waits on another's blend.
 // Every array holds at least kPacketLanes entries (past count: rays with no
 // samples), and the accumulators as many.
-constexpr int kPacketLanes = 16;
+constexpr int kPacketLanes = kMaxLanes;
 struct PacketRays {
   int count;
   const float *ox, *oy, *oz, *dx, *dy, *dz, *t0;
@@ -93,11 +98,11 @@ struct LightingData {
   int lightCount;
   unsigned shininess;   // a whole number (Lighting::at raises to it by squaring)
 };
-// Normals (x, y, z)[i] for i < count, a multiple of 16; diffuse and specular out.
+// Normals (x, y, z)[i] for i < count (whole groups); diffuse and specular out.
 using LightFn = void (*)(const LightingData&, const float* x, const float* y, const float* z, int count,
                          float* diffuse, float* specular);
 
-// RenderField's normals in lanes: for i < count (a multiple of 16), the code
+// RenderField's normals in lanes: for i < count (whole groups), the code
 // normal_code::encode(-(M * g)) gives the gradient g = (gx, gy, gz)[i], or
 // normal_code::kZero where g is zero; M is column-major (m[3 * c + r]). The
 // same float operations in the same order: the same codes.

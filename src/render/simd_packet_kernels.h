@@ -8,6 +8,7 @@
 // ray are those of the ray's own loop, in its order: the same image bit for bit.
 #include <bit>
 #include <cstddef>
+#include <type_traits>
 
 #include "render/simd_kernels.h"
 
@@ -153,9 +154,7 @@ struct BrickPrefetch {
   void ahead(const FrameData& F, const PacketWalk<V, Refill>& w, bool normals) {
     if (tick++ % kEvery != 0) return;
     alignas(64) int at[V::kLanes], ray[V::kLanes];
-    V::storei(at, w.k);
-    if constexpr (Refill) V::storei(ray, w.ray);
-    else ray[0] = 0, ray[V::kLanes - 1] = V::kLanes - 1;
+    V::storei(at, w.k), V::storei(ray, w.ray);
     lane(F, w.P, 0, ray[0], at[0], normals);
     lane(F, w.P, 1, ray[V::kLanes - 1], at[V::kLanes - 1], normals);
   }
@@ -382,19 +381,22 @@ template <class V, bool Wide, bool Skip, bool Refill>
 // The packet kernels as PacketFn: skipping where the frame judges cells,
 // handing rays over to idle lanes where the batch has more rays than lanes
 // (a block's rays fill the lanes once, and its loop does without the check).
+// run(skip, refill) is given the two as compile-time constants.
+template <class V, class Run>
+void withPacketVariant(const FrameData& F, const PacketRays& P, Run&& run) {
+  using Yes = std::true_type;
+  using No = std::false_type;
+  const bool many = P.count > V::kLanes;
+  if (F.cellActive) many ? run(Yes{}, Yes{}) : run(Yes{}, No{});
+  else many ? run(No{}, Yes{}) : run(No{}, No{});
+}
 template <class V, bool Wide, bool Shaded>
 void compositePacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
-  const bool many = P.count > V::kLanes;
-  if (F.cellActive)
-    many ? compositePacket<V, Wide, Shaded, true, true>(F, P, out) : compositePacket<V, Wide, Shaded, true, false>(F, P, out);
-  else
-    many ? compositePacket<V, Wide, Shaded, false, true>(F, P, out) : compositePacket<V, Wide, Shaded, false, false>(F, P, out);
+  withPacketVariant<V>(F, P, [&](auto skip, auto refill) { compositePacket<V, Wide, Shaded, skip, refill>(F, P, out); });
 }
 template <class V, bool Wide>
 void mipPacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
-  const bool many = P.count > V::kLanes;
-  if (F.cellActive) many ? mipPacket<V, Wide, true, true>(F, P, out) : mipPacket<V, Wide, true, false>(F, P, out);
-  else many ? mipPacket<V, Wide, false, true>(F, P, out) : mipPacket<V, Wide, false, false>(F, P, out);
+  withPacketVariant<V>(F, P, [&](auto skip, auto refill) { mipPacket<V, Wide, skip, refill>(F, P, out); });
 }
 
 template <class V>
