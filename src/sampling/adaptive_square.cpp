@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include <glm/common.hpp>
+
 namespace vol2 {
 
 namespace {
@@ -22,11 +24,13 @@ void checkSteps(int side, int coarse) {
 // between (two ends of an edge or four corners of a cell, row-major order).
 // The sums, minima and maxima without branches on the samples (a fill is
 // made for most positions of a square, and which way a branch on them goes
-// is not predictable); only codes that disagree take a branch.
+// is not predictable); only codes that disagree take a branch. Inlined into
+// fillLevel's loops, which make one for most positions of every square.
 template <int N>
-void fillFrom(AdaptiveSquare& sq, int target, const int (&from)[N]) {
+[[gnu::always_inline]] inline void fillFrom(SquareSample* values, const std::uint8_t* cast, int target,
+                                            const int (&from)[N]) {
   const SquareSample* v[N];
-  for (int i = 0; i < N; ++i) v[i] = &sq.values[std::size_t(from[i])];
+  for (int i = 0; i < N; ++i) v[i] = &values[from[i]];
   glm::vec4 sum = v[0]->rgba;  // 0 + the first, as a sum from zero would be
   float start = v[0]->start, depth = v[0]->depth, value = v[0]->value;
   bool same = true;
@@ -37,10 +41,10 @@ void fillFrom(AdaptiveSquare& sq, int target, const int (&from)[N]) {
   }
   // the code they share; where they disagree, the first cast one's, else the first's
   std::uint32_t surfaces = v[0]->surfaces;
-  if (!same)
+  if (!same) [[unlikely]]
     for (int i = N - 1; i >= 0; --i)
-      if (sq.cast[std::size_t(from[i])]) surfaces = v[i]->surfaces;
-  SquareSample& out = sq.values[std::size_t(target)];
+      if (cast[from[i]]) surfaces = v[i]->surfaces;
+  SquareSample& out = values[target];
   out.rgba = sum * (1.0f / float(N));
   out.surfaces = surfaces;
   out.start = start, out.depth = depth, out.value = value;
@@ -49,24 +53,21 @@ void fillFrom(AdaptiveSquare& sq, int target, const int (&from)[N]) {
 // Fill the uncast positions that first appear at step s/2: midpoints of the
 // s-lattice's edges and centres of its cells. Edge midpoints first, since
 // nothing at this level reads them; centres use only the s-lattice corners.
+// (The square's arrays through local pointers: a store to a byte array may
+// alias anything, and the compiler would reload every member after it.)
 void fillLevel(AdaptiveSquare& sq, int s) {
-  const int n = sq.side, h = s / 2;
+  const int n = sq.side, row = n + 1, h = s / 2, down = s * row;
+  SquareSample* v = sq.values.data();
+  const std::uint8_t* cast = sq.cast.data();
   for (int y = 0; y <= n; y += s)
-    for (int x = 0; x < n; x += s) {
-      int m = sq.index(x + h, y);
-      if (!sq.cast[std::size_t(m)]) fillFrom(sq, m, {sq.index(x, y), sq.index(x + s, y)});
-    }
+    for (int i = y * row, end = i + n; i < end; i += s)
+      if (!cast[i + h]) fillFrom(v, cast, i + h, {i, i + s});
   for (int y = 0; y < n; y += s)
-    for (int x = 0; x <= n; x += s) {
-      int m = sq.index(x, y + h);
-      if (!sq.cast[std::size_t(m)]) fillFrom(sq, m, {sq.index(x, y), sq.index(x, y + s)});
-    }
+    for (int i = y * row, end = i + n; i <= end; i += s)
+      if (!cast[i + h * row]) fillFrom(v, cast, i + h * row, {i, i + down});
   for (int y = 0; y < n; y += s)
-    for (int x = 0; x < n; x += s) {
-      int c = sq.index(x + h, y + h);
-      if (!sq.cast[std::size_t(c)])
-        fillFrom(sq, c, {sq.index(x, y), sq.index(x + s, y), sq.index(x, y + s), sq.index(x + s, y + s)});
-    }
+    for (int i = y * row, end = i + n; i < end; i += s)
+      if (const int c = i + h * row + h; !cast[c]) fillFrom(v, cast, c, {i, i + s, i + down, i + down + s});
 }
 
 }  // namespace
@@ -77,21 +78,24 @@ void fillLevel(AdaptiveSquare& sq, int s) {
 // result does not depend on when the rays are actually cast.
 class Decisions {
  public:
+  // The square's size and arrays are copied in: a store to a byte array
+  // (isWanted) may alias anything, and the compiler would read them again
+  // from the square after each.
   Decisions(AdaptiveSquare& sq, std::vector<int>& wanted, std::vector<std::uint8_t>& isWanted, float threshold,
             bool useSurfaces)
-      : sq_(sq), wanted_(wanted), isWanted_(isWanted), threshold_(threshold), useSurfaces_(useSurfaces) {}
+      : n_(sq.side), row_(sq.side + 1), values_(sq.values.data()), cast_(sq.cast.data()), wanted_(wanted),
+        isWanted_(isWanted.data()), threshold_(threshold), useSurfaces_(useSurfaces) {}
 
   void want(int x, int y) {
-    std::size_t i = std::size_t(sq_.index(x, y));
-    if (sq_.cast[i] || isWanted_[i]) return;
+    const int i = index(x, y);
+    if (cast_[i] || isWanted_[i]) return;
     isWanted_[i] = 1;
-    wanted_.push_back(int(i));
+    wanted_.push_back(i);
   }
 
-  bool isCast(int i) const { return sq_.cast[std::size_t(i)] != 0; }
-  bool differ(int a, int b) const {
-    return samplesDiffer(sq_.values[std::size_t(a)], sq_.values[std::size_t(b)], threshold_, useSurfaces_);
-  }
+  int index(int x, int y) const { return y * row_ + x; }
+  bool isCast(int i) const { return cast_[i] != 0; }
+  bool differ(int a, int b) const { return samplesDiffer(values_[a], values_[b], threshold_, useSurfaces_); }
   // Partial subdivision's pair test (see partialLevel).
   bool varies(int a, int b) const { return (isCast(a) || isCast(b)) && differ(a, b); }
 
@@ -101,12 +105,12 @@ class Decisions {
   // corners (a centre is cast only by its own cell), so this is the usual
   // recursion, level by level.
   void fullLevel(int s) {
-    const int n = sq_.side, h = s / 2;
+    const int n = n_, h = s / 2;
     for (int y = 0; y < n; y += s)
       for (int x = 0; x < n; x += s) {
-        const int c[4] = {sq_.index(x, y), sq_.index(x + s, y), sq_.index(x, y + s), sq_.index(x + s, y + s)};
+        const int c[4] = {index(x, y), index(x + s, y), index(x, y + s), index(x + s, y + s)};
         if (!(isCast(c[0]) && isCast(c[1]) && isCast(c[2]) && isCast(c[3]))) continue;
-        if (!anyPair(c, [&](int a, int b) { return differ(a, b); })) continue;
+        if (!spreadExceeds(c)) continue;
         want(x + h, y);
         want(x, y + h);
         want(x + s, y + h);
@@ -142,17 +146,17 @@ class Decisions {
   // (no seams), and neighbouring cells inside a square agree on their shared
   // edges.
   void partialLevel(int s) {
-    const int n = sq_.side, h = s / 2;
+    const int n = n_, h = s / 2;
     for (int y = 0; y <= n; y += s)
       for (int x = 0; x < n; x += s)
-        if (varies(sq_.index(x, y), sq_.index(x + s, y))) want(x + h, y);
+        if (varies(index(x, y), index(x + s, y))) want(x + h, y);
     for (int y = 0; y < n; y += s)
       for (int x = 0; x <= n; x += s)
-        if (varies(sq_.index(x, y), sq_.index(x, y + s))) want(x, y + h);
+        if (varies(index(x, y), index(x, y + s))) want(x, y + h);
     for (int y = 0; y < n; y += s)
       for (int x = 0; x < n; x += s) {
-        const int c[4] = {sq_.index(x, y), sq_.index(x + s, y), sq_.index(x, y + s), sq_.index(x + s, y + s)};
-        if (anyPair(c, [&](int a, int b) { return varies(a, b); })) want(x + h, y + h);
+        const int c[4] = {index(x, y), index(x + s, y), index(x, y + s), index(x + s, y + s)};
+        if (cellVaries(c)) want(x + h, y + h);
       }
   }
 
@@ -167,32 +171,48 @@ class Decisions {
   // shared edge identically. Needs the level's centres cast and its
   // midpoints filled.
   void interiorMidpoints(int s) {
-    const int n = sq_.side, h = s / 2;
+    const int n = n_, h = s / 2;
     for (int cy = h; cy < n; cy += s)
       for (int cx = h; cx < n; cx += s) {
-        const int centre = sq_.index(cx, cy);
+        const int centre = index(cx, cy);
         if (!isCast(centre)) continue;
         const int mid[4][2] = {{cx, cy - h}, {cx, cy + h}, {cx - h, cy}, {cx + h, cy}};
         for (const auto& m : mid) {
           if (m[0] <= 0 || m[0] >= n || m[1] <= 0 || m[1] >= n) continue;
-          const int i = sq_.index(m[0], m[1]);
+          const int i = index(m[0], m[1]);
           if (!isCast(i) && differ(i, centre)) want(m[0], m[1]);
         }
       }
   }
 
  private:
-  template <class F>
-  static bool anyPair(const int (&c)[4], F&& test) {
-    for (int i = 0; i < 4; ++i)
+  // Whether any of the six pairs of a cell's corners varies. With three or
+  // four corners cast every pair has a cast one, and the spread of the four
+  // says it at once; with none, no pair can.
+  bool cellVaries(const int (&c)[4]) const {
+    const int casts = isCast(c[0]) + isCast(c[1]) + isCast(c[2]) + isCast(c[3]);
+    if (casts >= 3) return spreadExceeds(c);
+    for (int i = 0; casts > 0 && i < 4; ++i)
       for (int j = i + 1; j < 4; ++j)
-        if (test(c[i], c[j])) return true;
+        if (varies(c[i], c[j])) return true;
     return false;
   }
+  // Whether any two of the corners differ: a channel's largest difference is
+  // its maximum less its minimum (the same subtraction as that pair's, and
+  // no other pair's difference rounds to more), the codes all alike or not.
+  bool spreadExceeds(const int (&c)[4]) const {
+    const SquareSample &a = values_[c[0]], &b = values_[c[1]], &d = values_[c[2]], &e = values_[c[3]];
+    if (useSurfaces_ && !(a.surfaces == b.surfaces && a.surfaces == d.surfaces && a.surfaces == e.surfaces)) return true;
+    const glm::vec4 spread = glm::max(glm::max(a.rgba, b.rgba), glm::max(d.rgba, e.rgba)) -
+                             glm::min(glm::min(a.rgba, b.rgba), glm::min(d.rgba, e.rgba));
+    return (spread.x > threshold_) | (spread.y > threshold_) | (spread.z > threshold_) | (spread.w > threshold_);
+  }
 
-  AdaptiveSquare& sq_;
+  const int n_, row_;
+  const SquareSample* values_;
+  const std::uint8_t* cast_;
   std::vector<int>& wanted_;
-  std::vector<std::uint8_t>& isWanted_;
+  std::uint8_t* isWanted_;
   float threshold_;
   bool useSurfaces_;
 };
