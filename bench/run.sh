@@ -148,7 +148,8 @@ dirty=$(git status --porcelain -- src include CMakeLists.txt cmake | wc -l)
   echo
   echo "* Time to quality (second table): \`vol2 bench --levels --refine 16:1\` renders each refinement level through"
   echo "  the whole pipeline over the same orbit (every sample, or adaptive from 16-pixel squares, full or"
-  echo "  partial subdivision) and its PSNR against the converged full-resolution image of each view; the"
+  echo "  partial subdivision), frame after frame as while the view is dragged, and its PSNR against the"
+  echo "  converged full-resolution image of each view (rendered before the levels are timed); the"
   echo "  time to 40 dB is the quickest level at or above 40 dB, against VTK's full-resolution frame. The"
   echo "  16:4 column is the level a viewer shows while the view moves (adaptive from 16 down to 4 pixels)."
   echo "* Cost as the work grows (third table and plot): dvr with the default ramp on Marschner-Lobb volumes,"

@@ -165,10 +165,18 @@ void bypassTables(const CommandLine& cl, const Volume& v) {
 void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::string>& modes) {
   const int from = cl.refine ? cl.refineFrom : 16, to = cl.refine ? cl.refineTo : 1;
   Pipeline pipeline(v, cl.shape);
-  Renderer converged(v);
+  Renderer reference(v);
   warmUp([&] { pipeline.render(cameraFor(cl, v), renderOptionsFor(cl, v, modes.at(0)), from); });
   for (const auto& mode : modes) {
     RenderOptions options = renderOptionsFor(cl, v, mode);
+    // The converged image of each view of the orbit, rendered before any
+    // level is timed: a level's frames then follow one another as while the
+    // user drags, not each after a converged frame of another renderer (whose
+    // copy of the volume took the caches).
+    std::vector<Image> converged;
+    orbit(cameraFor(cl, v), cl.frames, cl.orbitStep, [&](const Camera& c, RenderStats& s, std::size_t&) {
+      converged.push_back(reference.render(c, options, &s));
+    });
     for (const char* adaptive : {"off", "full", "partial"})
       for (int level = from; level >= to; level /= 2) {
         if (level == from && std::string(adaptive) != "off") continue;  // nothing to refine at the first level
@@ -190,7 +198,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
           rays += f.stats.render.rays;
           samples += f.stats.render.samples;
           saved += f.stats.raysSaved;
-          mse += std::pow(10.0, -psnr(f.image, converged.render(c, options)) / 10);  // 0 where identical
+          mse += std::pow(10.0, -psnr(f.image, converged.at(std::size_t(index - 1))) / 10);  // 0 where identical
         });
         const double frames = double(t.ms.size());
         nlohmann::json j{{"bench", "levels"}, {"file", v.source}, {"mode", mode}, {"size", {options.width, options.height}},
