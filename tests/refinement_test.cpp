@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "pipeline/work_units.h"
 #include "sampling/refinement.h"
@@ -76,6 +77,36 @@ TEST(RefinementSchedule, CoarseWhileMovingThenFinerLevelsThenTheCineLoop) {
   ASSERT_TRUE(again);
   EXPECT_EQ(again->request.spacing, 16) << "a view change starts over at the coarsest level";
   EXPECT_THROW(RefinementSchedule({12, 1}), InputError);
+}
+
+// With adaptive sampling every frame samples its squares from the coarsest
+// spacing: the moving frames refine to a quarter of it, and a pause goes to
+// the finest level at once (a level between would be cast anew and only
+// delay it).
+TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
+  InteractionSettings s;
+  s.coarsest = 16, s.finest = 1, s.rockFrames = 3, s.adaptive = "partial", s.threshold = 0.02f;
+  RefinementSchedule schedule(s);
+  std::vector<RefinementSchedule::Step> steps;
+  while (auto st = schedule.next()) steps.push_back(*st);
+  ASSERT_EQ(steps.size(), 1u + 1u + 3u);  // the moving frame, the finest level, the loop
+  for (const auto& st : steps) {
+    EXPECT_EQ(st.request.adaptive, "partial");
+    EXPECT_EQ(st.request.adaptiveFrom, 16);
+    EXPECT_FLOAT_EQ(st.request.threshold, 0.02f);
+  }
+  EXPECT_EQ(steps[0].request.spacing, 4) << "moving: 16 -> 4";
+  EXPECT_EQ(steps[1].request.spacing, 1) << "the pause: the finest level next";
+  EXPECT_EQ(steps[1].rockFrame, -1);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(steps[2 + k].rockFrame, k);
+  EXPECT_TRUE(schedule.converged());
+  // Without adaptive sampling the same settings step through every level
+  s.adaptive = "off";
+  RefinementSchedule levels(s);
+  std::vector<int> spacings;
+  while (auto st = levels.next())
+    if (st->rockFrame < 0) spacings.push_back(st->request.spacing);
+  EXPECT_EQ(spacings, (std::vector<int>{16, 8, 4, 2, 1}));
 }
 
 TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {

@@ -45,7 +45,10 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
     case State::Refining:
       if (level_ > settings_.finest) {
         step.request.reuseSpacing = level_;
-        level_ /= 2;
+        // an adaptive frame samples its squares from the coarsest spacing
+        // whatever came before, so a level between would only delay the
+        // finest: it comes next
+        level_ = settings_.adaptive == "off" ? level_ / 2 : settings_.finest;
         step.request.spacing = level_;
         if (level_ == settings_.finest) state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
         break;

@@ -16,8 +16,9 @@ struct InteractionSettings {
   double rockAmplitude = 5;       // degrees of azimuth either way
   std::string filter = "bilinear";
   // Adaptive sampling (off, full, partial): every level is then sampled from
-  // the coarsest spacing down to its own, and the frames while moving refine
-  // down to a quarter of the coarsest (the paper's 16 -> 4).
+  // the coarsest spacing down to its own, the frames while moving refine
+  // down to a quarter of the coarsest (the paper's 16 -> 4), and a pause goes
+  // straight to the finest level (one between would reuse nothing).
   std::string adaptive = "off";
   float threshold = 0.05f;
 };
