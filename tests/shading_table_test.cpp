@@ -83,7 +83,7 @@ TEST(NormalCode, LanesEncodeAsTheScalarEncode) {
   for (int i = 0; i < 20000; ++i) gx.push_back(300 * uniform()), gy.push_back(uniform()), gz.push_back(uniform() * 1e-3f);
   for (int i = 0; i < 254; ++i)  // x / l1 on a cell's edge: u = i + 0.5 before rounding
     gx.push_back(-((i + 0.5f) / 254 * 2 - 1)), gy.push_back(0), gz.push_back(-(1 - std::fabs((i + 0.5f) / 254 * 2 - 1)));
-  while (gx.size() % 16) gx.push_back(0), gy.push_back(0), gz.push_back(0);
+  while (gx.size() < std::size_t(simd::wholeGroups(int(gx.size())))) gx.push_back(0), gy.push_back(0), gz.push_back(0);
   const glm::mat3 identity(1.0f);
   int kernelsTried = 0;
   for (int lanes : {8, 16}) {
