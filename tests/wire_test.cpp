@@ -109,13 +109,13 @@ TEST(Wire, APostedMessageArrivesWholeAndCountsItsEncoding) {
   EXPECT_EQ(r.band, 1);
   EXPECT_EQ(r.depth, std::vector<float>(16, 2.0f));
 
-  msg::post(t, 1, 0, msg::WorkRequest{9, 0});
+  msg::post(t, 1, 0, msg::WorkAssign{9, {3}});
   Envelope wrong = t.receive(0);
   EXPECT_THROW(msg::open<msg::Segments>(wrong), std::runtime_error);
   // bytes still arrive as bytes
-  t.send(1, 0, wire::encode(msg::WorkRequest{10, 1}));
+  t.send(1, 0, wire::encode(msg::WorkAssign{10, {1, 2}}));
   Envelope bytes = t.receive(0);
-  EXPECT_EQ(msg::open<msg::WorkRequest>(bytes).frame, 10u);
+  EXPECT_EQ(msg::open<msg::WorkAssign>(bytes).frame, 10u);
 }
 
 }  // namespace

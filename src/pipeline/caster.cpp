@@ -75,7 +75,6 @@ class Caster {
     // what an abandoned frame left unsent is dropped with it
     segments_ = BandMail(map_, msg::Segments{spec.frame, slab_, {}, {}});
     squares_ = BandMail(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
-    msg::post(t_, node_, NodeMap::kMaster, msg::WorkRequest{spec.frame, slab_});
   }
 
   // The units in order, then their costs to the master. What they give each

@@ -22,15 +22,6 @@ class Master {
       Envelope e = t_.receive(NodeMap::kMaster);
       switch (msg::typeOf(e)) {
         case msg::Type::RenderRequest: begin(msg::open<msg::RenderRequest>(e).spec); break;
-        case msg::Type::WorkRequest: {
-          // a caster's first two assignments: from then on it finds the next
-          // one queued when it reports one done, instead of idling for the
-          // answer (a round trip and two wake-ups per assignment)
-          const int slab = msg::open<msg::WorkRequest>(e).slab;
-          handOut(e.from, slab);
-          if (!queues_.at(slab).empty()) handOut(e.from, slab);
-          break;
-        }
         case msg::Type::WorkDone: {
           auto d = msg::open<msg::WorkDone>(e);
           record(e.from, d);
@@ -70,6 +61,16 @@ class Master {
     msg::FrameBegin fb{spec};
     Bytes bytes = wire::encode(fb);
     for (int n = 2; n < map_.count(); ++n) t_.send(NodeMap::kMaster, n, bytes);
+    // Each caster's first two assignments go out behind the frame's start
+    // (the largest first, one to each caster in turn): from then on a caster
+    // finds the next one queued when it reports one done. It never idles for
+    // an answer; asking for the first cost a round trip and two wake-ups a
+    // caster at the start of every frame.
+    for (int round = 0; round < 2; ++round)
+      for (int c = 0; c < map_.casters; ++c) {
+        const int slab = map_.slabOf(c);
+        if (round == 0 || !queues_.at(std::size_t(slab)).empty()) handOut(map_.caster(c), slab);
+      }
     if (outstanding_ == 0 && refinementReports_ == 0) finish();
   }
 

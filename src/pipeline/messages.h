@@ -14,7 +14,7 @@
 namespace vol2::msg {
 
 enum class Type : std::uint8_t {
-  RenderRequest, FrameBegin, WorkRequest, WorkAssign, Segments, WorkDone, BandDone, FrameDone,
+  RenderRequest, FrameBegin, WorkAssign, Segments, WorkDone, BandDone, FrameDone,
   FrameStats, Shutdown, Error, SquareRound, CastPositions, RefinedPart, RefinementCost, StartPipeline,
   VolumeUpdate, Preempt
 };
@@ -31,14 +31,6 @@ struct FrameBegin {
   static constexpr Type kType = Type::FrameBegin;
   FrameSpec spec;
   template <class A> void fields(A& a) { a(spec); }
-};
-
-// caster -> master: ready for a unit of this frame
-struct WorkRequest {
-  static constexpr Type kType = Type::WorkRequest;
-  std::uint64_t frame = 0;
-  int slab = 0;
-  template <class A> void fields(A& a) { a(frame, slab); }
 };
 
 // master -> caster: cast these units, in this order (none: no more work in
