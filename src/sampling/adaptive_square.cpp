@@ -53,8 +53,7 @@ template <int N>
 // Fill the uncast positions that first appear at step s/2: midpoints of the
 // s-lattice's edges and centres of its cells. Edge midpoints first, since
 // nothing at this level reads them; centres use only the s-lattice corners.
-// (The square's arrays through local pointers: a store to a byte array may
-// alias anything, and the compiler would reload every member after it.)
+// (The square's arrays through local pointers, as in Decisions.)
 void fillLevel(AdaptiveSquare& sq, int s) {
   const int n = sq.side, row = n + 1, h = s / 2, down = s * row;
   SquareSample* v = sq.values.data();
