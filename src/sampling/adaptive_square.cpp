@@ -202,9 +202,9 @@ class Decisions {
   bool spreadExceeds(const int (&c)[4]) const {
     const SquareSample &a = values_[c[0]], &b = values_[c[1]], &d = values_[c[2]], &e = values_[c[3]];
     if (useSurfaces_ && !(a.surfaces == b.surfaces && a.surfaces == d.surfaces && a.surfaces == e.surfaces)) return true;
-    const glm::vec4 spread = glm::max(glm::max(a.rgba, b.rgba), glm::max(d.rgba, e.rgba)) -
-                             glm::min(glm::min(a.rgba, b.rgba), glm::min(d.rgba, e.rgba));
-    return (spread.x > threshold_) | (spread.y > threshold_) | (spread.z > threshold_) | (spread.w > threshold_);
+    return anyChannelOver(glm::max(glm::max(a.rgba, b.rgba), glm::max(d.rgba, e.rgba)) -
+                              glm::min(glm::min(a.rgba, b.rgba), glm::min(d.rgba, e.rgba)),
+                          threshold_);
   }
 
   const int n_, row_;

@@ -55,15 +55,19 @@ struct AdaptiveSquare {
   bool wasCast(int x, int y) const { return cast[std::size_t(index(x, y))] != 0; }
 };
 
+// Whether any RGBA channel of a difference is larger than `threshold`
+// either way (no early exit per channel: four compares and one branch).
+inline bool anyChannelOver(const glm::vec4& d, float threshold) {
+  return (std::fabs(d.x) > threshold) | (std::fabs(d.y) > threshold) | (std::fabs(d.z) > threshold) |
+         (std::fabs(d.w) > threshold);
+}
+
 // Two samples differ when any RGBA channel differs by more than `threshold`,
 // or (useSurfaces) their surface codes differ. Inline: the decisions of a
 // square ask it several times for each position.
 inline bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces) {
   if (useSurfaces && a.surfaces != b.surfaces) return true;
-  const glm::vec4 d = a.rgba - b.rgba;
-  // no early exit per channel: four compares and one branch
-  return (std::fabs(d.x) > threshold) | (std::fabs(d.y) > threshold) | (std::fabs(d.z) > threshold) |
-         (std::fabs(d.w) > threshold);
+  return anyChannelOver(a.rgba - b.rgba, threshold);
 }
 
 class Decisions;
