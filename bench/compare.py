@@ -635,7 +635,8 @@ def main():
     p.add_argument("--work", default="/tmp/vol2-bench", help="volumes, cameras, images (not the repo)")
     p.add_argument("--jsonl", default=None, help="JSON lines output (default WORK/compare.jsonl)")
     p.add_argument("--no-ttq", action="store_true", help="skip time to quality and the 16:4 interaction level")
-    p.add_argument("--ttq-frames", type=int, default=3, help="orbit frames per level of the time-to-quality run")
+    p.add_argument("--ttq-frames", type=int, default=10,
+                   help="orbit frames per level of the time-to-quality run (the first untimed)")
     p.add_argument("--ttq-db", type=float, default=40.0, help="PSNR the time to quality aims at")
     p.add_argument("--no-scaling", action="store_true", help="skip frame time against image and volume size")
     p.add_argument("--scale-sizes", default="256,512,1024,2048", help="image sides of the scaling run")

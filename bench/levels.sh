@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The paper's Plate 1 trade-off: frames/s and PSNR per refinement level
-# (16, 8, 4, 2, 1 pixels; sampled on its own, or adaptively from 16 by full or
-# partial subdivision) at 512x512 through the pipeline, on the generated 256^3
+# (16, 8, 4, 2, 1 pixels; sampled on its own, or adaptively by full or partial
+# subdivision from where a viewer starts the level) at 512x512 through the
+# pipeline, on the generated 256^3
 # phantom and two real data sets: table in bench/levels.md, plot and the
 # level images side by side in docs/img/.
 #   bash bench/levels.sh [FRAMES]

@@ -87,11 +87,13 @@ def main():
     md = ["# Refinement levels: frame rate against image quality (paper Plate 1)", "",
           f"Made by `bash bench/levels.sh` on {machine}. Each level is rendered through the whole pipeline",
           "(default shape) over an orbit of frames, on its own: *every sample* casts one ray per sample of",
-          "the level; *full* / *partial subdivision* start every 16 pixels and refine down to the level",
-          "where neighbouring samples differ by more than 0.02 (or crossed different isosurfaces).",
+          "the level; *full* / *partial subdivision* start where a viewer starts that level (four times its",
+          "spacing, at most 16: 16 -> 8, 16 -> 4, 8 -> 2, 4 -> 1) and refine down to the level where",
+          "neighbouring samples differ by more than 0.02 (or crossed different isosurfaces).",
           "PSNR is against the converged full-resolution image of the same view (mean squared error over",
-          "the orbit). While the view moves a viewer shows 16 -> 4; in a pause 4 -> 1 (successive",
-          "refinement reuses the coarser samples, so the pause costs less than these stand-alone levels).", "",
+          "the orbit). While the view moves a viewer shows 16 -> 4; in a pause, adaptively 4 -> 1, or",
+          "every sample level by level (successive refinement reuses the coarser samples, so the pause",
+          "costs less than these stand-alone levels).", "",
           "![frames/s against PSNR](../docs/img/plate1_tradeoff.png)", ""]
     for name, rs in by_name.items():
         md += table(rs, name) + ["", f"![levels of {name}](../docs/img/plate1_levels_{name}.png)", ""]

@@ -189,6 +189,35 @@ TEST(AdaptiveSquare, Figure8PartialCheaperForEveryCurvePlacement) {
 }
 
 // ---------------------------------------------------------------------------
+// What the first lattice decides (why the viewer's schedule samples a frame
+// from four times its spacing, refinement.h adaptiveStart): a vertical
+// stripe at least as wide as the lattice's step holds a lattice column
+// wherever it lies, so its edges are found and the square ends as the fully
+// cast one; a narrower stripe between two columns is never seen.
+
+Image stripe(double x0, double width) {
+  return [=](double x, double) { return sample(x >= x0 && x < x0 + width ? kWhite : kBlack); };
+}
+
+TEST(AdaptiveSquare, AStripeAsWideAsTheFirstLatticeIsNeverMissed) {
+  for (Subdivision mode : {Subdivision::Full, Subdivision::Partial})
+    for (int coarse : {4, 16})
+      for (int x0 = 1; x0 + coarse <= 63; ++x0) {
+        Image img = stripe(x0, coarse);
+        EXPECT_EQ(countFar(sampleImage(img, 64, coarse, mode), sampleImage(img, 64, 64, Subdivision::Off), 0.5f), 0)
+            << "coarse " << coarse << ", stripe at " << x0;
+      }
+  // four pixels wide, between the 16-lattice's columns 0 and 16: lost from
+  // 16, found from 4
+  Image narrow = stripe(6, 4);
+  auto ref = sampleImage(narrow, 64, 64, Subdivision::Off);
+  for (Subdivision mode : {Subdivision::Full, Subdivision::Partial}) {
+    EXPECT_EQ(countFar(sampleImage(narrow, 64, 16, mode), ref, 0.5f), 4 * 65) << "the whole stripe missed";
+    EXPECT_EQ(countFar(sampleImage(narrow, 64, 4, mode), ref, 0.5f), 0);
+  }
+}
+
+// ---------------------------------------------------------------------------
 // Analytic images at the paper's sizes: a 64-pixel square (65x65 positions)
 // from one ray per 16x16 pixels down to every pixel, and the same square from
 // 16x16 down to 4x4 pixels (side 16, coarse 4 in finest-step units).

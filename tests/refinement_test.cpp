@@ -79,10 +79,10 @@ TEST(RefinementSchedule, CoarseWhileMovingThenFinerLevelsThenTheCineLoop) {
   EXPECT_THROW(RefinementSchedule({12, 1}), InputError);
 }
 
-// With adaptive sampling every frame samples its squares from the coarsest
-// spacing: the moving frames refine to a quarter of it, and a pause goes to
-// the finest level at once (a level between would be cast anew and only
-// delay it).
+// With adaptive sampling the moving frames refine from the coarsest spacing
+// to a quarter of it, and a pause goes to the finest level at once (a level
+// between would be cast anew and only delay it), sampled from four times its
+// spacing (the paper's Plate 1: 16 -> 4 moving, 4 -> 1 at rest).
 TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
   InteractionSettings s;
   s.coarsest = 16, s.finest = 1, s.rockFrames = 3, s.adaptive = "partial", s.threshold = 0.02f;
@@ -92,11 +92,13 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
   ASSERT_EQ(steps.size(), 1u + 1u + 3u);  // the moving frame, the finest level, the loop
   for (const auto& st : steps) {
     EXPECT_EQ(st.request.adaptive, "partial");
-    EXPECT_EQ(st.request.adaptiveFrom, 16);
     EXPECT_FLOAT_EQ(st.request.threshold, 0.02f);
   }
   EXPECT_EQ(steps[0].request.spacing, 4) << "moving: 16 -> 4";
+  EXPECT_EQ(steps[0].request.adaptiveFrom, 16);
   EXPECT_EQ(steps[1].request.spacing, 1) << "the pause: the finest level next";
+  EXPECT_EQ(steps[1].request.adaptiveFrom, 4) << "at rest: 4 -> 1";
+  for (int k = 2; k < 5; ++k) EXPECT_EQ(steps[k].request.adaptiveFrom, 4) << "the cine loop as at rest";
   EXPECT_EQ(steps[1].rockFrame, -1);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(steps[2 + k].rockFrame, k);
   EXPECT_TRUE(schedule.converged());
@@ -107,6 +109,10 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
   while (auto st = levels.next())
     if (st->rockFrame < 0) spacings.push_back(st->request.spacing);
   EXPECT_EQ(spacings, (std::vector<int>{16, 8, 4, 2, 1}));
+  // A narrow range starts at its coarsest: 4 -> 1 moving and at rest
+  s.adaptive = "full", s.coarsest = 4;
+  RefinementSchedule narrow(s);
+  while (auto st = narrow.next()) EXPECT_EQ(st->request.adaptiveFrom, 4);
 }
 
 TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {

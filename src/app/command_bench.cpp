@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "sampling/refinement.h"
 #include "transport/mpi/world.h"
 #include "vol2/pipeline.h"
 #include "vol2/renderer.h"
@@ -159,7 +160,8 @@ void bypassTables(const CommandLine& cl, const Volume& v) {
 }
 
 // The paper's Plate 1 trade-off: for each refinement level (pixel spacing)
-// of --refine, sampled on its own or adaptively from the coarsest level, the
+// of --refine, sampled on its own or adaptively (from where the viewer's
+// schedule starts that level, adaptiveStart: 16 -> 4, 4 -> 1), the
 // frame rate through the pipeline and the PSNR against the converged
 // full-resolution image, over an orbit. One JSON object per level.
 void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::string>& modes) {
@@ -181,7 +183,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
       for (int level = from; level >= to; level /= 2) {
         if (level == from && std::string(adaptive) != "off") continue;  // nothing to refine at the first level
         FrameRequest request;
-        request.spacing = level, request.adaptive = adaptive, request.adaptiveFrom = from;
+        request.spacing = level, request.adaptive = adaptive, request.adaptiveFrom = adaptiveStart(level, from);
         request.threshold = cl.threshold, request.filter = cl.filter;
         double mse = 0;
         std::uint64_t rays = 0, samples = 0;
@@ -202,7 +204,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
         });
         const double frames = double(t.ms.size());
         nlohmann::json j{{"bench", "levels"}, {"file", v.source}, {"mode", mode}, {"size", {options.width, options.height}},
-                         {"level", level}, {"adaptive", adaptive}, {"adaptive_from", from},
+                         {"level", level}, {"adaptive", adaptive}, {"adaptive_from", request.adaptiveFrom},
                          {"threshold", cl.threshold}, {"frames", t.ms.size()}, {"ms_median", t.median()},
                          {"fps", 1000.0 / t.median()}, {"rays_per_frame", double(rays) / frames},
                          {"samples_per_frame", double(samples) / frames},

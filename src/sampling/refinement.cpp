@@ -30,7 +30,6 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
   step.request.filter = settings_.filter;
   step.request.adaptive = settings_.adaptive;
   step.request.threshold = settings_.threshold;
-  step.request.adaptiveFrom = settings_.coarsest;
   switch (state_) {
     case State::Moving:
     case State::Filling:
@@ -45,9 +44,8 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
     case State::Refining:
       if (level_ > settings_.finest) {
         step.request.reuseSpacing = level_;
-        // an adaptive frame samples its squares from the coarsest spacing
-        // whatever came before, so a level between would only delay the
-        // finest: it comes next
+        // an adaptive frame samples its squares anew whatever came before,
+        // so a level between would only delay the finest: it comes next
         level_ = settings_.adaptive == "off" ? level_ / 2 : settings_.finest;
         step.request.spacing = level_;
         if (level_ == settings_.finest) state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
@@ -65,6 +63,7 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
     case State::Done:
       return std::nullopt;
   }
+  step.request.adaptiveFrom = adaptiveStart(step.request.spacing, settings_.coarsest);
   ++frameCounter_;
   return step;
 }

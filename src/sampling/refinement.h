@@ -3,6 +3,7 @@
 // coarse frames — with partial updating, each renewing a fraction of the
 // samples; in a pause, finer levels that reuse the coarser samples; once the
 // finest level is done, the frames of the rocking cine loop.
+#include <algorithm>
 #include <optional>
 
 #include "vol2/pipeline.h"
@@ -15,13 +16,20 @@ struct InteractionSettings {
   int rockFrames = 7;             // 0: no cine loop
   double rockAmplitude = 5;       // degrees of azimuth either way
   std::string filter = "bilinear";
-  // Adaptive sampling (off, full, partial): every level is then sampled from
-  // the coarsest spacing down to its own, the frames while moving refine
+  // Adaptive sampling (off, full, partial): each level is then sampled from
+  // adaptiveStart() down to its own spacing, the frames while moving refine
   // down to a quarter of the coarsest (the paper's 16 -> 4), and a pause goes
   // straight to the finest level (one between would reuse nothing).
   std::string adaptive = "off";
   float threshold = 0.05f;
 };
+
+// The spacing an adaptive frame at `spacing` starts from: four times its
+// own, at most the coarsest (the paper's Plate 1: every 16th pixel down to
+// every 4th while the view moves, every 4th down to every pixel at rest). A
+// feature narrower than the first lattice can fall between its rays and is
+// then missed, however fine the frame ends.
+inline int adaptiveStart(int spacing, int coarsest) { return std::min(coarsest, 4 * spacing); }
 
 class RefinementSchedule {
  public:
