@@ -462,6 +462,11 @@ class Case:
                 [x["vtk"]["first_frame_ms"] for x in r["rounds"] if x.get("vtk")])
         if v and p:
             r["ratio_vtk_over_vol2"] = r["vtk_ms"] / r["vol2_ms"]
+        # the full-resolution frame of the timing runs is as close as can be to itself: the time to
+        # quality is at most that frame's (the levels' own 1-pixel frames time a little slower)
+        t = r.get("ttq")
+        if t is not None and v and (not t.get("ms") or r["vol2_ms"] < t["ms"]):
+            t.update({"ms": r["vol2_ms"], "level": 1, "adaptive": "off", "psnr": float("inf"), "full_frame": True})
         if p and r.get("ttq", {}).get("ms"):
             r["ttq"]["vtk_over_ttq"] = r["vtk_ms"] / r["ttq"]["ms"]
         return r
@@ -520,7 +525,8 @@ def ttq_table(recs):
         t = r.get("ttq")
         if not t:
             continue
-        ms = ("%s (%d px, %s, %s)" % (fmt(t["ms"]), t["level"], t["adaptive"], fmt(t["psnr"], "%.1f dB"))
+        ms = ("%s (%s)" % (fmt(t["ms"]), "the full-resolution frame") if t.get("full_frame") else
+              "%s (%d px, %s, %s)" % (fmt(t["ms"]), t["level"], t["adaptive"], fmt(t["psnr"], "%.1f dB"))
               if t.get("ms") else "never within %g dB" % t["db"])
         cf = ("%s (%s, %s)" % (fmt(t["coarse_fps"]), t["coarse_adaptive"], fmt(t["coarse_psnr"], "%.1f dB"))
               if t.get("coarse_fps") else "-")
