@@ -98,6 +98,7 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
   EXPECT_EQ(steps[0].request.adaptiveFrom, 16);
   EXPECT_EQ(steps[1].request.spacing, 1) << "the pause: the finest level next";
   EXPECT_EQ(steps[1].request.adaptiveFrom, 4) << "at rest: 4 -> 1";
+  EXPECT_EQ(steps[1].request.reuseSpacing, 0) << "cast anew: nothing of the moving frame reused";
   for (int k = 2; k < 5; ++k) EXPECT_EQ(steps[k].request.adaptiveFrom, 4) << "the cine loop as at rest";
   EXPECT_EQ(steps[1].rockFrame, -1);
   for (int k = 0; k < 3; ++k) EXPECT_EQ(steps[2 + k].rockFrame, k);

@@ -43,10 +43,12 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
       break;
     case State::Refining:
       if (level_ > settings_.finest) {
-        step.request.reuseSpacing = level_;
-        // an adaptive frame samples its squares anew whatever came before,
-        // so a level between would only delay the finest: it comes next
-        level_ = settings_.adaptive == "off" ? level_ / 2 : settings_.finest;
+        // an adaptive frame samples its squares anew whatever came before
+        // (it reuses nothing), so a level between would only delay the
+        // finest: it comes next
+        const bool adaptive = settings_.adaptive != "off";
+        step.request.reuseSpacing = adaptive ? 0 : level_;
+        level_ = adaptive ? settings_.finest : level_ / 2;
         step.request.spacing = level_;
         if (level_ == settings_.finest) state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
         break;
