@@ -4,12 +4,14 @@
 // dropped, and a well-behaved client keeps receiving frames throughout.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
@@ -494,6 +496,50 @@ TEST(Protocol, TheBoxIsShownOnceAndTheCutPlaneTakesOnlyTheFieldsGiven) {
   EXPECT_EQ(shown["mode"], "slice");
   EXPECT_EQ(shown["point"], json({0.0, 0.0, 0.5}));
   EXPECT_EQ(shown["colormap"], "hot");
+}
+
+// The cut plane's isocontours (a dose's, say) are a grid sampled over the
+// plane: when the page moves the plane they are sampled again, or the old
+// plane's lines would be drawn on the new one; a change that leaves the
+// plane where it is keeps them as they are.
+TEST(Protocol, TheCutPlanesContoursFollowThePlane) {
+  const vol2::Volume v = vol2::sheppLoganPhantom(32);
+  vol2::server::ViewerSettings s;
+  s.contourField = std::make_shared<const vol2::Volume>(vol2::sheppLoganPhantom(40));  // the dose
+  vol2::CutPlane& cut = s.options.geometry.cut;
+  cut.enabled = true, cut.point = {0, 0, 0}, cut.normal = {0, 0, 1};
+  const std::vector<float> levels{0.25f, 0.5f};
+  cut.contours = vol2::sampleContours(*s.contourField, cut, v, levels);
+  cut.contours.colors = {{1, 0, 0}, {0, 1, 0}}, cut.contours.width = 2.5f;
+  const vol2::PlaneContours first = cut.contours;
+  ASSERT_GT(std::count_if(first.values.begin(), first.values.end(), [](float x) { return std::isfinite(x); }), 400);
+  auto same = [](const std::vector<float>& a, const std::vector<float>& b) {  // NaN outside the dose: alike
+    return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](float x, float y) {
+             return x == y || (std::isnan(x) && std::isnan(y));
+           });
+  };
+  auto set = [&](const char* text) {  // as the session applies a message
+    const glm::dvec3 point = cut.point, normal = cut.normal;
+    vol2::server::applySet(json::parse(text), s, {}, 0, 1);
+    vol2::server::followCutPlane(s, point, normal, v);
+  };
+  set(R"({"type":"set","cut":{"opacity":0.5,"mode":"clip"}})");
+  EXPECT_TRUE(same(cut.contours.values, first.values)) << "the plane did not move";
+  for (const char* moved : {R"({"type":"set","cut":{"point":[0,0,0.3]}})", R"({"type":"set","cut":{"normal":[0,1,1]}})"}) {
+    set(moved);
+    const vol2::PlaneContours want = vol2::sampleContours(*s.contourField, cut, v, levels);
+    EXPECT_TRUE(same(cut.contours.values, want.values)) << moved;
+    EXPECT_EQ(cut.contours.origin, want.origin);
+    EXPECT_EQ(cut.contours.columns, want.columns);
+    EXPECT_FALSE(same(cut.contours.values, first.values)) << "the old plane's grid: " << moved;
+    EXPECT_EQ(cut.contours.levels, levels);
+    EXPECT_EQ(cut.contours.colors, first.colors) << "the lines keep their colours and width";
+    EXPECT_FLOAT_EQ(cut.contours.width, 2.5f);
+  }
+  s.contourField.reset();  // contours given without their volume (the library's own): left alone
+  const std::vector<float> kept = cut.contours.values;
+  set(R"({"type":"set","cut":{"point":[0,0,-0.3]}})");
+  EXPECT_TRUE(same(cut.contours.values, kept));
 }
 
 TEST_F(ServeProtocol, BadGeometryMessagesGetAClearErrorAndChangeNothing) {

@@ -335,19 +335,23 @@ CutPlane cutPlaneFor(const CommandLine& cl, const Volume& v) {
   }
   auto [lo, hi] = v.range();
   if (!cl.cutTf.empty()) c.colormap = TransferFunction::load(cl.cutTf, lo, hi);
-  if (!cl.contoursSpec.empty()) {
-    auto at = cl.contoursSpec.rfind(':');
-    if (at == std::string::npos || at == 0 || at + 1 == cl.contoursSpec.size())
-      throw InputError("--contours", "expected FILE:V1,V2,..., got '" + cl.contoursSpec + "'");
-    std::vector<float> levels;
-    for (const std::string& l : split(cl.contoursSpec.substr(at + 1), ','))
-      levels.push_back(float(Args::parseNumber("--contours", l)));
-    c.contours = sampleContours(readVolume(cl.contoursSpec.substr(0, at)), c, v, levels);
-  }
+  if (ContourSource k = contourSourceFor(cl); k.field) c.contours = sampleContours(*k.field, c, v, k.levels);
   return c;
 }
 
 }  // namespace
+
+ContourSource contourSourceFor(const CommandLine& cl) {
+  if (cl.contoursSpec.empty()) return {};
+  auto at = cl.contoursSpec.rfind(':');
+  if (at == std::string::npos || at == 0 || at + 1 == cl.contoursSpec.size())
+    throw InputError("--contours", "expected FILE:V1,V2,..., got '" + cl.contoursSpec + "'");
+  ContourSource k;
+  for (const std::string& l : split(cl.contoursSpec.substr(at + 1), ','))
+    k.levels.push_back(float(Args::parseNumber("--contours", l)));
+  k.field = std::make_shared<const Volume>(readVolume(cl.contoursSpec.substr(0, at)));
+  return k;
+}
 
 void readGeometryFiles(CommandLine& cl) {
   for (const std::string& spec : cl.lineSpecs) {

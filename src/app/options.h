@@ -81,5 +81,12 @@ void readGeometryFiles(CommandLine& cl);
 // Settings that depend on the volume: value range for presets and iso values.
 RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode);
 Camera cameraFor(const CommandLine& cl, const Volume& v);
+// --contours FILE:V1,V2,...: the second volume, read, and its levels (no
+// field without the option).
+struct ContourSource {
+  std::shared_ptr<const Volume> field;
+  std::vector<float> levels;
+};
+ContourSource contourSourceFor(const CommandLine& cl);
 
 }  // namespace vol2::app

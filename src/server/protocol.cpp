@@ -250,6 +250,14 @@ unsigned setField(const std::string& key, const json& v, ViewerSettings& s, cons
 
 }  // namespace
 
+void followCutPlane(ViewerSettings& s, const glm::dvec3& point, const glm::dvec3& normal, const Volume& extent) {
+  CutPlane& cut = s.options.geometry.cut;
+  if (!s.contourField || (cut.point == point && cut.normal == normal)) return;
+  PlaneContours fresh = sampleContours(*s.contourField, cut, extent, cut.contours.levels);
+  fresh.colors = cut.contours.colors, fresh.width = cut.contours.width;
+  cut.contours = std::move(fresh);
+}
+
 void styleMesh(const json& fields, TriangleMesh& mesh, const std::string& prefix) {
   if (fields.contains("color")) mesh.color = colour(fields["color"], prefix + "color");
   if (fields.contains("opacity")) mesh.opacity = float(number(fields["opacity"], prefix + "opacity", 0, 1));

@@ -150,7 +150,10 @@ std::string ViewerSession::handleMessage(const std::string& text) {
     {
       std::lock_guard lock(mutex_);
       auto [lo, hi] = volume_.range();
+      const CutPlane& cut = settings_.options.geometry.cut;
+      const glm::dvec3 point = cut.point, normal = cut.normal;
       changes_ |= type == "view" ? applyView(m, settings_) : applySet(m, settings_, limits_, lo, hi);
+      followCutPlane(settings_, point, normal, volume_);
       ++version_;
     }
     wake_.notify_all();

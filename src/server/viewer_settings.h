@@ -2,12 +2,14 @@
 // Everything a viewer client can change: the view, what is rendered, how the
 // frames of a view are scheduled, and the pipeline's shape.
 #include <cstddef>
+#include <memory>
 #include <string>
 
 #include "sampling/refinement.h"
 #include "vol2/camera.h"
 #include "vol2/pipeline.h"
 #include "vol2/render_options.h"
+#include "vol2/volume.h"
 
 namespace vol2::server {
 
@@ -22,6 +24,9 @@ struct ViewerSettings {
   // Geometry the page toggles and moves (the rest is in options.geometry):
   LineSet outline;           // the volume's box (volumeOutline), among options.geometry.lines when shown
   std::string cutColormap;   // the preset the cut plane's colour map came from
+  // The volume whose isocontours the cut plane shows (--contours), if any:
+  // they are a grid over the plane, sampled from it again when the plane moves.
+  std::shared_ptr<const Volume> contourField;
 };
 
 // What a change touches, so that the render loop redoes only that.
