@@ -499,16 +499,17 @@ TEST(Protocol, TheBoxIsShownOnceAndTheCutPlaneTakesOnlyTheFieldsGiven) {
 }
 
 // The cut plane's isocontours (a dose's, say) are a grid sampled over the
-// plane: when the page moves the plane they are sampled again, or the old
-// plane's lines would be drawn on the new one; a change that leaves the
-// plane where it is keeps them as they are.
-TEST(Protocol, TheCutPlanesContoursFollowThePlane) {
+// plane: when the page moves the plane or gives new levels they are sampled
+// again, or the old plane's lines would be drawn on the new one; a change
+// that leaves the plane and the levels as they are keeps them. Without a
+// second volume they are the rendered volume's own.
+TEST(Protocol, TheCutPlanesContoursFollowThePlaneAndTheLevels) {
   const vol2::Volume v = vol2::sheppLoganPhantom(32);
   vol2::server::ViewerSettings s;
   s.contourField = std::make_shared<const vol2::Volume>(vol2::sheppLoganPhantom(40));  // the dose
   vol2::CutPlane& cut = s.options.geometry.cut;
   cut.enabled = true, cut.point = {0, 0, 0}, cut.normal = {0, 0, 1};
-  const std::vector<float> levels{0.25f, 0.5f};
+  std::vector<float> levels{0.25f, 0.5f};
   cut.contours = vol2::sampleContours(*s.contourField, cut, v, levels);
   cut.contours.colors = {{1, 0, 0}, {0, 1, 0}}, cut.contours.width = 2.5f;
   const vol2::PlaneContours first = cut.contours;
@@ -519,27 +520,34 @@ TEST(Protocol, TheCutPlanesContoursFollowThePlane) {
            });
   };
   auto set = [&](const char* text) {  // as the session applies a message
-    const glm::dvec3 point = cut.point, normal = cut.normal;
     vol2::server::applySet(json::parse(text), s, {}, 0, 1);
-    vol2::server::followCutPlane(s, point, normal, v);
+    vol2::server::refreshContours(s, v);
+  };
+  auto expectSampledFrom = [&](const vol2::Volume& field, const char* after) {
+    const vol2::PlaneContours want = vol2::sampleContours(field, cut, v, levels);
+    EXPECT_TRUE(same(cut.contours.values, want.values)) << after;
+    EXPECT_EQ(cut.contours.origin, want.origin) << after;
+    EXPECT_EQ(cut.contours.columns, want.columns) << after;
+    EXPECT_EQ(cut.contours.levels, levels) << after;
+    EXPECT_EQ(cut.contours.colors, first.colors) << "the lines keep their colours and width";
+    EXPECT_FLOAT_EQ(cut.contours.width, 2.5f);
   };
   set(R"({"type":"set","cut":{"opacity":0.5,"mode":"clip"}})");
   EXPECT_TRUE(same(cut.contours.values, first.values)) << "the plane did not move";
   for (const char* moved : {R"({"type":"set","cut":{"point":[0,0,0.3]}})", R"({"type":"set","cut":{"normal":[0,1,1]}})"}) {
     set(moved);
-    const vol2::PlaneContours want = vol2::sampleContours(*s.contourField, cut, v, levels);
-    EXPECT_TRUE(same(cut.contours.values, want.values)) << moved;
-    EXPECT_EQ(cut.contours.origin, want.origin);
-    EXPECT_EQ(cut.contours.columns, want.columns);
+    expectSampledFrom(*s.contourField, moved);
     EXPECT_FALSE(same(cut.contours.values, first.values)) << "the old plane's grid: " << moved;
-    EXPECT_EQ(cut.contours.levels, levels);
-    EXPECT_EQ(cut.contours.colors, first.colors) << "the lines keep their colours and width";
-    EXPECT_FLOAT_EQ(cut.contours.width, 2.5f);
   }
-  s.contourField.reset();  // contours given without their volume (the library's own): left alone
-  const std::vector<float> kept = cut.contours.values;
+  levels = {0.1f, 0.2f, 0.7f};
+  set(R"({"type":"set","cut":{"contours":[0.1,0.2,0.7]}})");
+  expectSampledFrom(*s.contourField, "new levels");
+  EXPECT_EQ(vol2::server::settingsJson(s)["cut"]["contours"], json(levels));
+  s.contourField.reset();  // no second volume: the rendered volume's own contours
   set(R"({"type":"set","cut":{"point":[0,0,-0.3]}})");
-  EXPECT_TRUE(same(cut.contours.values, kept));
+  expectSampledFrom(v, "the volume's own");
+  set(R"({"type":"set","cut":{"contours":[]}})");
+  EXPECT_TRUE(cut.contours.empty()) << "no levels, no lines";
 }
 
 TEST_F(ServeProtocol, BadGeometryMessagesGetAClearErrorAndChangeNothing) {
@@ -582,6 +590,10 @@ TEST_F(ServeProtocol, BadGeometryMessagesGetAClearErrorAndChangeNothing) {
       R"({"type":"set","cut":{"opacity":-1}})",
       R"({"type":"set","cut":{"colormap":"rainbow"}})",
       R"({"type":"set","cut":{"enabled":true,"thickness":3}})",
+      R"({"type":"set","cut":{"contours":20}})",
+      R"({"type":"set","cut":{"contours":[1,"two"]}})",
+      R"({"type":"set","cut":{"contours":[1e999]}})",
+      R"({"type":"set","cut":{"contours":[1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17]}})",
       // meshes that are not there
       R"({"type":"set","mesh_style":{"index":0,"color":"#ff0000"}})",
       R"({"type":"set","remove_mesh":0})",

@@ -47,6 +47,10 @@ export class CutPlaneControl {
     change('cut-textured', (e) => ({ textured: e.checked }));
     change('cut-colormap', (e) => ({ colormap: e.value }));
     change('cut-opacity', (e) => ({ opacity: Number(e.value) }));
+    // the levels as typed (the server refuses what is not a number, naming the field)
+    change('cut-contours', (e) => ({ contours: e.value.split(/[\s,]+/).filter((t) => t).map(Number) }));
+    const [lo, hi] = info.contours.range;
+    $('cut-contours-of').textContent = `${info.contours.source.split('/').pop()} (${+lo.toPrecision(4)}..${+hi.toPrecision(4)})`;
     for (const id of ['cut-offset', 'cut-azimuth', 'cut-elevation'])
       $(id).addEventListener('input', () => this.schedule());
   }
@@ -58,6 +62,7 @@ export class CutPlaneControl {
     $('cut-textured').checked = cut.textured;
     $('cut-opacity').value = cut.opacity;
     if (cut.colormap) $('cut-colormap').value = cut.colormap;
+    if (document.activeElement?.id !== 'cut-contours') $('cut-contours').value = cut.contours.join(', ');
     const moving = this.drag || this.scheduled || ['cut-offset', 'cut-azimuth', 'cut-elevation'].includes(document.activeElement?.id);
     if (moving) return;
     const n = unit(cut.normal);

@@ -114,10 +114,14 @@ bool boxShown(const ViewerSettings& s) {
   return std::any_of(lines.begin(), lines.end(), [&](const LineSet& l) { return l.name == s.outline.name; });
 }
 
+constexpr std::size_t kMaxContourLevels = 16;
+
 // The fields of a "cut" setting, each optional, changing only those given.
+// A moved plane or new levels leave the contours' grid empty, for
+// refreshContours to sample again.
 void cutPlane(const json& j, ViewerSettings& s, double lo, double hi) {
   if (!j.is_object())
-    refuse("cut", "must be an object with any of enabled, point, normal, mode, textured, opacity, colormap");
+    refuse("cut", "must be an object with any of enabled, point, normal, mode, textured, opacity, colormap, contours");
   CutPlane& cut = s.options.geometry.cut;
   glm::dvec3 center(0);
   double radius = 1e6;
@@ -131,10 +135,19 @@ void cutPlane(const json& j, ViewerSettings& s, double lo, double hi) {
       if (glm::length(p - center) > 4 * radius + 1)
         refuse(field, "must lie within two of the volume's box diagonals from its centre");
       cut.point = p;
+      cut.contours.values.clear();
     } else if (key == "normal") {
       glm::dvec3 n = vec3(v, field, 1e6);
       if (glm::length(n) < 1e-9) refuse(field, "must not be zero");
       cut.normal = glm::normalize(n);
+      cut.contours.values.clear();
+    } else if (key == "contours") {
+      if (!v.is_array() || v.size() > kMaxContourLevels)
+        refuse(field, "must be a list of at most " + std::to_string(kMaxContourLevels) + " values");
+      std::vector<float> levels;
+      for (const json& level : v) levels.push_back(float(number(level, field, -1e30, 1e30)));
+      cut.contours.levels = std::move(levels);
+      cut.contours.values.clear();
     } else if (key == "mode") {
       std::string mode = text(v, field);
       if (mode != "clip" && mode != "slice") refuse(field, "must be clip or slice");
@@ -148,7 +161,7 @@ void cutPlane(const json& j, ViewerSettings& s, double lo, double hi) {
       cut.colormap = TransferFunction::preset(name, lo, hi);
       s.cutColormap = name;
     } else {
-      refuse(field, "is not part of the cut plane (enabled, point, normal, mode, textured, opacity, colormap)");
+      refuse(field, "is not part of the cut plane (enabled, point, normal, mode, textured, opacity, colormap, contours)");
     }
   }
 }
@@ -250,12 +263,13 @@ unsigned setField(const std::string& key, const json& v, ViewerSettings& s, cons
 
 }  // namespace
 
-void followCutPlane(ViewerSettings& s, const glm::dvec3& point, const glm::dvec3& normal, const Volume& extent) {
-  CutPlane& cut = s.options.geometry.cut;
-  if (!s.contourField || (cut.point == point && cut.normal == normal)) return;
-  PlaneContours fresh = sampleContours(*s.contourField, cut, extent, cut.contours.levels);
-  fresh.colors = cut.contours.colors, fresh.width = cut.contours.width;
-  cut.contours = std::move(fresh);
+void refreshContours(ViewerSettings& s, const Volume& volume) {
+  const CutPlane& cut = s.options.geometry.cut;
+  PlaneContours& k = s.options.geometry.cut.contours;
+  if (k.levels.empty() || !k.values.empty()) return;
+  PlaneContours fresh = sampleContours(s.contourField ? *s.contourField : volume, cut, volume, k.levels);
+  fresh.colors = k.colors, fresh.width = k.width;
+  k = std::move(fresh);
 }
 
 void styleMesh(const json& fields, TriangleMesh& mesh, const std::string& prefix) {
@@ -345,7 +359,8 @@ json settingsJson(const ViewerSettings& s) {
                {"mode", cut.clip ? "clip" : "slice"},
                {"textured", cut.textured},
                {"opacity", cut.opacity},
-               {"colormap", s.cutColormap}};
+               {"colormap", s.cutColormap},
+               {"contours", cut.contours.levels}};
   const InteractionSettings& in = s.interaction;
   return {{"mode", s.options.mode},
           {"isos", isos},

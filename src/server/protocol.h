@@ -25,11 +25,12 @@ unsigned applyView(const nlohmann::json& message, ViewerSettings& s);
 unsigned applySet(const nlohmann::json& message, ViewerSettings& s, const ServerLimits& limits,
                   double valueLo, double valueHi);
 
-// After a change that moved the cut plane (it was at `point`, `normal`):
-// its isocontours sampled again from s.contourField over `extent` (the
-// rendered volume), the same levels, colours and width, or the page would
-// draw the old plane's lines on the new one. Nothing without a contour field.
-void followCutPlane(ViewerSettings& s, const glm::dvec3& point, const glm::dvec3& normal, const Volume& extent);
+// The cut plane's isocontours are a grid sampled over the plane: after a
+// "set" moved the plane or gave new levels (which leaves the grid empty),
+// sampled again over `volume` (the rendered one) from s.contourField, or
+// from `volume` itself where there is none, keeping their colours and width.
+// Without it the page would draw the old plane's lines on the new one.
+void refreshContours(ViewerSettings& s, const Volume& volume);
 
 // A mesh's "color" and "opacity" fields, where present in `fields` (a
 // "load-mesh" message or a "mesh_style" setting, named by `prefix` in errors).

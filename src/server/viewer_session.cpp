@@ -75,9 +75,13 @@ ViewerSession::ViewerSession(Volume volume, const ViewerSettings& initial, const
   glm::dvec3 center;
   double radius;
   outlineBounds(settings_.outline, center, radius);
+  const Volume& contoured = settings_.contourField ? *settings_.contourField : volume_;
+  auto [contourLo, contourHi] = contoured.range();
   info_ = {{"source", volume_.source},
            {"dims", {volume_.dims.x, volume_.dims.y, volume_.dims.z}},
            {"range", {lo, hi}},
+           // what the cut plane's isocontours are of, and its values' range
+           {"contours", {{"source", contoured.source}, {"range", {contourLo, contourHi}}}},
            {"histogram", valueHistogram(volume_, 128)},
            {"modes", {"iso", "dvr", "dvr-shaded", "mip"}},
            {"presets", TransferFunction::presetNames()},
@@ -150,10 +154,8 @@ std::string ViewerSession::handleMessage(const std::string& text) {
     {
       std::lock_guard lock(mutex_);
       auto [lo, hi] = volume_.range();
-      const CutPlane& cut = settings_.options.geometry.cut;
-      const glm::dvec3 point = cut.point, normal = cut.normal;
       changes_ |= type == "view" ? applyView(m, settings_) : applySet(m, settings_, limits_, lo, hi);
-      followCutPlane(settings_, point, normal, volume_);
+      refreshContours(settings_, volume_);
       ++version_;
     }
     wake_.notify_all();

@@ -24,8 +24,9 @@ struct ViewerSettings {
   // Geometry the page toggles and moves (the rest is in options.geometry):
   LineSet outline;           // the volume's box (volumeOutline), among options.geometry.lines when shown
   std::string cutColormap;   // the preset the cut plane's colour map came from
-  // The volume whose isocontours the cut plane shows (--contours), if any:
-  // they are a grid over the plane, sampled from it again when the plane moves.
+  // The volume whose isocontours the cut plane shows (--contours); none:
+  // the rendered volume's own. They are a grid over the plane, sampled again
+  // when the plane moves or the levels change (refreshContours).
   std::shared_ptr<const Volume> contourField;
 };
 

@@ -245,3 +245,30 @@ test('the cut plane clips, moves with its slider and with a ctrl-drag, coarse wh
   await shot('cut-slice');
   assert.ok(meanDifference(dragged, await pixels()) > 1, 'a slice in place differs from a clip');
 });
+
+test('isocontours on the cut plane at the levels typed, gone when cleared', async () => {
+  const plain = await convergedImage();  // the slice in place, no contours yet
+  const { source, range: [lo, hi] } = await page.evaluate(() => window.vol2Viewer.info.contours);
+  assert.ok(source.length > 0 && hi > lo, 'the page is told what the contours are of');
+  const levels = [lo + 0.3 * (hi - lo), lo + 0.6 * (hi - lo)];
+  let v = await changeControl(page, async () => {
+    await page.fill('#cut-contours', levels.map((l) => l.toPrecision(6)).join(', '));
+    await page.press('#cut-contours', 'Enter');
+  });
+  const shown = (await state()).cut.contours;
+  assert.equal(shown.length, 2);
+  shown.forEach((l, i) => assert.ok(Math.abs(l - levels[i]) < 1e-4 * (hi - lo), `level ${l}, typed ${levels[i]}`));
+  await waitForConverged(page, v);
+  const lined = await pixels();
+  await shot('cut-contours');
+  const changed = meanDifference(plain, lined);
+  assert.ok(changed > 0.05 && changed < 8, `lines on the plane, not a changed image (${changed})`);
+
+  v = await changeControl(page, async () => {
+    await page.fill('#cut-contours', '');
+    await page.press('#cut-contours', 'Enter');
+  });
+  assert.deepEqual((await state()).cut.contours, []);
+  await waitForConverged(page, v);
+  assert.ok(meanDifference(plain, await pixels()) < 0.5, 'the lines are gone');
+});
