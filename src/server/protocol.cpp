@@ -264,8 +264,8 @@ unsigned setField(const std::string& key, const json& v, ViewerSettings& s, cons
 }  // namespace
 
 void refreshContours(ViewerSettings& s, const Volume& volume) {
-  const CutPlane& cut = s.options.geometry.cut;
-  PlaneContours& k = s.options.geometry.cut.contours;
+  CutPlane& cut = s.options.geometry.cut;
+  PlaneContours& k = cut.contours;
   if (k.levels.empty() || !k.values.empty()) return;
   PlaneContours fresh = sampleContours(s.contourField ? *s.contourField : volume, cut, volume, k.levels);
   fresh.colors = k.colors, fresh.width = k.width;
