@@ -525,9 +525,12 @@ def ttq_table(recs):
         t = r.get("ttq")
         if not t:
             continue
-        ms = ("%s (%s)" % (fmt(t["ms"]), "the full-resolution frame") if t.get("full_frame") else
-              "%s (%d px, %s, %s)" % (fmt(t["ms"]), t["level"], t["adaptive"], fmt(t["psnr"], "%.1f dB"))
-              if t.get("ms") else "never within %g dB" % t["db"])
+        if not t.get("ms"):
+            ms = "never within %g dB" % t["db"]
+        elif t.get("full_frame"):
+            ms = "%s (the full-resolution frame)" % fmt(t["ms"])
+        else:
+            ms = "%s (%d px, %s, %s)" % (fmt(t["ms"]), t["level"], t["adaptive"], fmt(t["psnr"], "%.1f dB"))
         cf = ("%s (%s, %s)" % (fmt(t["coarse_fps"]), t["coarse_adaptive"], fmt(t["coarse_psnr"], "%.1f dB"))
               if t.get("coarse_fps") else "-")
         lines.append("| %s %s | %s | %s | %s | %s | %s | %s |" % (

@@ -38,7 +38,7 @@ server::ViewerSettings initialSettings(const CommandLine& cl, const Volume& v) {
   server::ViewerSettings s;
   s.camera = s.home = cameraFor(cl, v);
   s.options = renderOptionsFor(cl, v, cl.render.mode);
-  s.contourField = contourSourceFor(cl).field;  // the plane's contours follow it from the page
+  s.contourField = cl.contours.field;  // the plane's contours follow it from the page
   s.tfPreset = cl.tf.empty() ? (cl.render.mode == "mip" ? "grey" : "default") : "";
   s.interaction.coarsest = cl.refine ? cl.refineFrom : 16;
   s.interaction.finest = cl.refine ? cl.refineTo : 1;

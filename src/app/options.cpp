@@ -335,23 +335,22 @@ CutPlane cutPlaneFor(const CommandLine& cl, const Volume& v) {
   }
   auto [lo, hi] = v.range();
   if (!cl.cutTf.empty()) c.colormap = TransferFunction::load(cl.cutTf, lo, hi);
-  if (ContourSource k = contourSourceFor(cl); k.field) c.contours = sampleContours(*k.field, c, v, k.levels);
+  if (const ContourSource& k = cl.contours; k.field) c.contours = sampleContours(*k.field, c, v, k.levels);
   return c;
 }
 
-}  // namespace
-
-ContourSource contourSourceFor(const CommandLine& cl) {
-  if (cl.contoursSpec.empty()) return {};
-  auto at = cl.contoursSpec.rfind(':');
-  if (at == std::string::npos || at == 0 || at + 1 == cl.contoursSpec.size())
-    throw InputError("--contours", "expected FILE:V1,V2,..., got '" + cl.contoursSpec + "'");
+ContourSource readContours(const std::string& spec) {
+  auto at = spec.rfind(':');
+  if (at == std::string::npos || at == 0 || at + 1 == spec.size())
+    throw InputError("--contours", "expected FILE:V1,V2,..., got '" + spec + "'");
   ContourSource k;
-  for (const std::string& l : split(cl.contoursSpec.substr(at + 1), ','))
+  for (const std::string& l : split(spec.substr(at + 1), ','))
     k.levels.push_back(float(Args::parseNumber("--contours", l)));
-  k.field = std::make_shared<const Volume>(readVolume(cl.contoursSpec.substr(0, at)));
+  k.field = std::make_shared<const Volume>(readVolume(spec.substr(0, at)));
   return k;
 }
+
+}  // namespace
 
 void readGeometryFiles(CommandLine& cl) {
   for (const std::string& spec : cl.lineSpecs) {
@@ -362,8 +361,10 @@ void readGeometryFiles(CommandLine& cl) {
     cl.render.geometry.lines.push_back(std::move(set));
   }
   for (const std::string& spec : cl.meshSpecs) cl.render.geometry.meshes.push_back(meshFor(spec));
+  if (!cl.contoursSpec.empty()) cl.contours = readContours(cl.contoursSpec);
   cl.lineSpecs.clear();
   cl.meshSpecs.clear();
+  cl.contoursSpec.clear();
 }
 
 Volume loadInput(const CommandLine& cl, const InputPart& part) {
@@ -418,7 +419,7 @@ RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std
     o.isos.push_back(s);
   }
   if (!cl.cutPlaneSpec.empty()) o.geometry.cut = cutPlaneFor(cl, v);
-  else if (!cl.cutTf.empty() || !cl.contoursSpec.empty())
+  else if (!cl.cutTf.empty() || cl.contours.field)
     throw InputError(cl.cutTf.empty() ? "--contours" : "--cut-tf", "needs --cut-plane");
   if (cl.box) o.geometry.lines.push_back(volumeOutline(v));
   return o;

@@ -13,6 +13,13 @@
 
 namespace vol2::app {
 
+// --contours FILE:V1,V2,...: the second volume and its levels, read once
+// by readGeometryFiles (no field without the option).
+struct ContourSource {
+  std::shared_ptr<const Volume> field;
+  std::vector<float> levels;
+};
+
 struct CommandLine {
   std::string command;                // info, render, bench, serve
   std::string input;                  // file, folder or generated volume; empty: the default
@@ -28,6 +35,7 @@ struct CommandLine {
   std::vector<std::string> meshSpecs, lineSpecs;
   bool box = false;
   std::string cutPlaneSpec, cutTf, contoursSpec;
+  ContourSource contours;  // contoursSpec's volume and levels, once read
   double azimuth = 0, elevation = 0, zoom = 1;
   bool json = false;
   int frames = 10;                    // bench
@@ -74,19 +82,13 @@ struct InputPart {
 // The volume named on the command line (or the generated default); the
 // preloaded one when set.
 Volume loadInput(const CommandLine& cl, const InputPart& part = {});
-// Reads the files of --lines and --mesh into cl.render.geometry (and forgets the
-// specs, so that a second call reads nothing): after parsing, where the input
+// Reads the files of --lines and --mesh into cl.render.geometry and that of
+// --contours into cl.contours (and forgets the specs, so that a second call
+// reads nothing): after parsing, where the input
 // is read (under MPI with the other ranks' input, so that all agree on failure).
 void readGeometryFiles(CommandLine& cl);
 // Settings that depend on the volume: value range for presets and iso values.
 RenderOptions renderOptionsFor(const CommandLine& cl, const Volume& v, const std::string& mode);
 Camera cameraFor(const CommandLine& cl, const Volume& v);
-// --contours FILE:V1,V2,...: the second volume, read, and its levels (no
-// field without the option).
-struct ContourSource {
-  std::shared_ptr<const Volume> field;
-  std::vector<float> levels;
-};
-ContourSource contourSourceFor(const CommandLine& cl);
 
 }  // namespace vol2::app
