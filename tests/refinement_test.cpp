@@ -82,27 +82,43 @@ TEST(RefinementSchedule, CoarseWhileMovingThenFinerLevelsThenTheCineLoop) {
 // With adaptive sampling the moving frames refine from the coarsest spacing
 // to a quarter of it, and a pause goes to the finest level at once (a level
 // between would be cast anew and only delay it), sampled from four times its
-// spacing (the paper's Plate 1: 16 -> 4 moving, 4 -> 1 at rest).
-TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
+// spacing (the paper's Plate 1: 16 -> 4 moving, 4 -> 1 at rest); then that
+// level with every pixel cast, its first lattice reused, and the cine loop so.
+TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinestThenToTheImageItself) {
   InteractionSettings s;
   s.coarsest = 16, s.finest = 1, s.rockFrames = 3, s.adaptive = "partial", s.threshold = 0.02f;
   RefinementSchedule schedule(s);
   std::vector<RefinementSchedule::Step> steps;
   while (auto st = schedule.next()) steps.push_back(*st);
-  ASSERT_EQ(steps.size(), 1u + 1u + 3u);  // the moving frame, the finest level, the loop
-  for (const auto& st : steps) {
-    EXPECT_EQ(st.request.adaptive, "partial");
-    EXPECT_FLOAT_EQ(st.request.threshold, 0.02f);
-  }
+  ASSERT_EQ(steps.size(), 1u + 1u + 1u + 3u);  // the moving frame, the finest level, exact, the loop
+  for (const auto& st : steps) EXPECT_FLOAT_EQ(st.request.threshold, 0.02f);
+  EXPECT_EQ(steps[0].request.adaptive, "partial");
   EXPECT_EQ(steps[0].request.spacing, 4) << "moving: 16 -> 4";
   EXPECT_EQ(steps[0].request.adaptiveFrom, 16);
+  EXPECT_EQ(steps[1].request.adaptive, "partial");
   EXPECT_EQ(steps[1].request.spacing, 1) << "the pause: the finest level next";
   EXPECT_EQ(steps[1].request.adaptiveFrom, 4) << "at rest: 4 -> 1";
   EXPECT_EQ(steps[1].request.reuseSpacing, 0) << "cast anew: nothing of the moving frame reused";
-  for (int k = 2; k < 5; ++k) EXPECT_EQ(steps[k].request.adaptiveFrom, 4) << "the cine loop as at rest";
+  EXPECT_EQ(steps[2].request.adaptive, "off") << "then every pixel cast";
+  EXPECT_EQ(steps[2].request.spacing, 1);
+  EXPECT_EQ(steps[2].request.reuseSpacing, 4) << "but the adaptive frame's first lattice";
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(steps[3 + k].rockFrame, k);
+    EXPECT_EQ(steps[3 + k].request.adaptive, "off") << "the cine loop as the view at rest";
+    EXPECT_EQ(steps[3 + k].request.reuseSpacing, 0) << "a turned view: nothing to reuse";
+  }
   EXPECT_EQ(steps[1].rockFrame, -1);
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(steps[2 + k].rockFrame, k);
+  EXPECT_EQ(steps[2].rockFrame, -1);
   EXPECT_TRUE(schedule.converged());
+  // Without the exact frame (vol2 render): the adaptive finest frame is the last, the loop adaptive too
+  s.exactAtRest = false;
+  RefinementSchedule adaptiveOnly(s);
+  steps.clear();
+  while (auto st = adaptiveOnly.next()) steps.push_back(*st);
+  ASSERT_EQ(steps.size(), 1u + 1u + 3u);
+  for (const auto& st : steps) EXPECT_EQ(st.request.adaptive, "partial");
+  for (int k = 2; k < 5; ++k) EXPECT_EQ(steps[k].request.adaptiveFrom, 4) << "the cine loop as at rest";
+  s.exactAtRest = true;
   // Without adaptive sampling the same settings step through every level
   s.adaptive = "off";
   RefinementSchedule levels(s);
@@ -110,10 +126,15 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinest) {
   while (auto st = levels.next())
     if (st->rockFrame < 0) spacings.push_back(st->request.spacing);
   EXPECT_EQ(spacings, (std::vector<int>{16, 8, 4, 2, 1}));
-  // A narrow range starts at its coarsest: 4 -> 1 moving and at rest
+  // A narrow range starts at its coarsest: 4 -> 1 moving and at rest, then exact
   s.adaptive = "full", s.coarsest = 4;
   RefinementSchedule narrow(s);
-  while (auto st = narrow.next()) EXPECT_EQ(st->request.adaptiveFrom, 4);
+  std::vector<std::string> sampling;
+  while (auto st = narrow.next()) {
+    if (st->request.adaptive != "off") EXPECT_EQ(st->request.adaptiveFrom, 4);
+    if (st->rockFrame < 0) sampling.push_back(st->request.adaptive);
+  }
+  EXPECT_EQ(sampling, (std::vector<std::string>{"full", "off"}));
 }
 
 TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {
@@ -140,6 +161,31 @@ TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {
     }
     EXPECT_LE(maxDifference(last, direct), 1.0f / 255) << slabs << " slabs";
     EXPECT_EQ(rays, std::uint64_t(o.width) * o.height * slabs) << "every sample cast once over all the levels";
+  }
+}
+
+// A pause with adaptive sampling: its first frame fills in where neighbours
+// agree (on these blobs, with a loose threshold, visibly), the next is the
+// full image, cast but for the adaptive frame's first lattice, which the
+// compositors still hold.
+TEST(Refinement, AnAdaptivePauseEndsOnTheImageItself) {
+  Volume v = blobs();
+  RenderOptions o = options(v);
+  Camera cam = Camera::fit(v, 25, 20);
+  Image direct = Renderer(v).render(cam, o);
+  const std::uint64_t lattice = std::uint64_t((o.width + 3) / 4) * std::uint64_t((o.height + 3) / 4);
+  for (int slabs : {1, 2}) {
+    Pipeline p(v, {2, 3, slabs, Balance::Rows});
+    InteractionSettings s;
+    s.rockFrames = 0, s.adaptive = "partial", s.threshold = 0.2f;
+    RefinementSchedule schedule(s);
+    std::vector<FrameResult> frames;
+    while (auto st = schedule.next()) frames.push_back(p.render(cam, o, st->request));
+    ASSERT_EQ(frames.size(), 3u);  // moving, adaptive at rest, exact
+    EXPECT_GT(maxDifference(frames[1].image, direct), 4.0f / 255) << "the adaptive frame interpolates";
+    EXPECT_LE(maxDifference(frames[2].image, direct), 1.0f / 255) << slabs << " slabs";
+    EXPECT_EQ(frames[2].stats.render.rays, (std::uint64_t(o.width) * o.height - lattice) * slabs)
+        << "every pixel but the first lattice's cast";
   }
 }
 

@@ -21,7 +21,10 @@
 #include "server/outbox.h"
 #include "server/protocol.h"
 #include "test_support.h"
+#include "vol2/io.h"
+#include "vol2/pipeline.h"
 #include "vol2/phantom.h"
+#include "vol2/renderer.h"
 
 namespace net = boost::asio;
 namespace beast = boost::beast;
@@ -106,10 +109,25 @@ class Client {
   websocket::stream<tcp::socket> ws_;
 };
 
+// One HTTP GET of `target` from the server at `port`.
+beast::http::response<beast::http::string_body> httpGet(int port, const std::string& target) {
+  net::io_context ioc;
+  beast::tcp_stream s(ioc);
+  s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
+  beast::http::request<beast::http::empty_body> req{beast::http::verb::get, target, 11};
+  req.set(beast::http::field::host, "127.0.0.1");
+  beast::http::write(s, req);
+  beast::flat_buffer b;
+  beast::http::response<beast::http::string_body> res;
+  beast::http::read(s, b, res);
+  return res;
+}
+
 class ServeProtocol : public ::testing::Test {
  protected:
-  void SetUp() override {
-    vol2::Volume v = vol2::sheppLoganPhantom(64);
+  // The volume and settings the server starts with.
+  static vol2::Volume volume() { return vol2::sheppLoganPhantom(64); }
+  static vol2::server::ViewerSettings startSettings(const vol2::Volume& v) {
     vol2::server::ViewerSettings s;
     s.camera = s.home = vol2::Camera::fit(v);
     s.options.width = s.options.height = 128;
@@ -117,6 +135,11 @@ class ServeProtocol : public ::testing::Test {
     s.options.tf = vol2::TransferFunction::preset("default", lo, hi);
     s.options.isos = {vol2::IsoSurface{lo + 0.5 * (hi - lo)}};
     s.shape.casters = 2;
+    return s;
+  }
+  void SetUp() override {
+    vol2::Volume v = volume();
+    vol2::server::ViewerSettings s = startSettings(v);
     vol2::server::ServeOptions o;
     o.port = 0;
     o.webRoot = VOL2_SOURCE_WEB_DIR;
@@ -392,18 +415,7 @@ TEST_F(ServeProtocol, AGoodClientKeepsGettingFramesWhileOthersMisbehave) {
 TEST_F(ServeProtocol, SnapshotAndViewAreServedOverHttp) {
   Client c(server->port());
   c.readText("frame");  // at least one frame rendered
-  net::io_context ioc;
-  auto get = [&](const std::string& target) {
-    beast::tcp_stream s(ioc);
-    s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), server->port()));
-    beast::http::request<beast::http::empty_body> req{beast::http::verb::get, target, 11};
-    req.set(beast::http::field::host, "127.0.0.1");
-    beast::http::write(s, req);
-    beast::flat_buffer b;
-    beast::http::response<beast::http::string_body> res;
-    beast::http::read(s, b, res);
-    return res;
-  };
+  auto get = [&](const std::string& target) { return httpGet(server->port(), target); };
   auto png = get("/snapshot.png");
   EXPECT_EQ(png.result_int(), 200);
   EXPECT_EQ(png.body().substr(1, 3), "PNG");
@@ -413,6 +425,50 @@ TEST_F(ServeProtocol, SnapshotAndViewAreServedOverHttp) {
   EXPECT_EQ(get("/index.html").result_int(), 200);
   EXPECT_EQ(get("/../CMakeLists.txt").result_int(), 400);
   EXPECT_EQ(get("/no-such-file.js").result_int(), 404);
+}
+
+// With adaptive sampling a pause shows an adaptive frame first (here, with a
+// loose threshold, visibly filled in), then the image itself: the converged
+// frame is cast whole and the snapshot is the direct render's image.
+TEST_F(ServeProtocol, WithAdaptiveSamplingAPauseEndsOnTheImageItself) {
+  Client c(server->port());
+  settings(c);
+  c.send(R"({"type":"set","adaptive":"partial","threshold":0.2,"rock":0})");
+  const std::uint64_t version = c.readText("state")["version"];
+  json converged;
+  for (int i = 0; i < 400 && converged.is_null(); ++i) {
+    auto m = c.read();
+    ASSERT_TRUE(m);
+    if (!m->text) continue;
+    json h = json::parse(m->data);
+    if (h["type"] != "frame" || h["version"] < version) continue;
+    if (h["adaptive"] != "off") EXPECT_FALSE(h["converged"]) << "an adaptive frame is not the view at rest";
+    if (h["converged"]) converged = h;
+  }
+  ASSERT_FALSE(converged.is_null()) << "no converged frame";
+  EXPECT_EQ(converged["adaptive"], "off");
+  EXPECT_EQ(converged["spacing"], 1);
+
+  const vol2::Volume v = volume();
+  const vol2::server::ViewerSettings s = startSettings(v);
+  const vol2::Image direct = vol2::Renderer(v).render(s.camera, s.options);
+  vol2::FrameRequest quick;
+  quick.adaptive = "partial", quick.threshold = 0.2f, quick.adaptiveFrom = 4;
+  const vol2::Image adaptive = vol2::Pipeline(v, s.shape).render(s.camera, s.options, quick).image;
+  const std::string dir = vol2::test::tempDir("serve_adaptive_pause");
+  auto pixels = [&](const std::string& png) {
+    vol2::test::writeFile(dir + "/image.png", png);
+    return vol2::test::readPng(dir + "/image.png");
+  };
+  auto largestDifference = [](const vol2::test::Png& a, const vol2::test::Png& b) {
+    int d = a.rgba.size() == b.rgba.size() && !a.rgba.empty() ? 0 : 255;
+    for (std::size_t i = 0; d < 255 && i < a.rgba.size(); ++i) d = std::max(d, std::abs(a.rgba[i] - b.rgba[i]));
+    return d;
+  };
+  const vol2::test::Png shown = pixels(httpGet(server->port(), "/snapshot.png").body());
+  const vol2::test::Png exact = pixels(vol2::encodePng(direct));
+  EXPECT_LE(largestDifference(shown, exact), 1) << "the view at rest is the image itself";
+  EXPECT_GT(largestDifference(pixels(vol2::encodePng(adaptive)), exact), 4) << "which the adaptive frame is not";
 }
 
 // ---- geometry: meshes, the box, the cut plane -------------------------------------

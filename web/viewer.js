@@ -74,7 +74,8 @@ function showFrame(header, blob) {
 function levelText(h) {
   if (h.rock_frame >= 0) return `${h.spacing} px, cine ${h.rock_frame + 1}/${h.rock_frames}`;
   const partial = h.partial_phases > 1 ? `, phase ${h.partial_phase + 1}/${h.partial_phases}` : '';
-  return `${h.spacing} px${h.converged ? ' (finest)' : ''}${partial}`;
+  const adaptive = h.adaptive && h.adaptive !== 'off' ? ', adaptive' : '';
+  return `${h.spacing} px${h.converged ? ' (finest)' : ''}${adaptive}${partial}`;
 }
 
 function showStats(h) {

@@ -44,6 +44,7 @@ int renderSequence(const CommandLine& cl, const Volume& v, Pipeline& pipeline, c
   settings.filter = cl.filter;
   settings.adaptive = cl.adaptive;
   settings.threshold = cl.threshold;
+  settings.exactAtRest = false;  // the image written is the one adaptive sampling gives
   RefinementSchedule schedule(settings);
   if (!cl.framesOut.empty()) {
     std::error_code ec;

@@ -25,6 +25,11 @@ void RefinementSchedule::viewChanged() {
   rock_ = 0;
 }
 
+RefinementSchedule::State RefinementSchedule::afterFinest() const {
+  if (settings_.adaptive != "off" && settings_.exactAtRest) return State::Completing;
+  return settings_.rockFrames > 0 ? State::Rocking : State::Done;
+}
+
 std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
   Step step;
   step.request.filter = settings_.filter;
@@ -50,14 +55,24 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
         step.request.reuseSpacing = adaptive ? 0 : level_;
         level_ = adaptive ? settings_.finest : level_ / 2;
         step.request.spacing = level_;
-        if (level_ == settings_.finest) state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
+        if (level_ == settings_.finest) state_ = afterFinest();
         break;
       }
-      state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
+      state_ = afterFinest();
       return next();
+    case State::Completing:
+      // the adaptive frame before cast its squares' first lattice whole: on
+      // the compositors, not cast again
+      step.request.spacing = settings_.finest;
+      step.request.adaptive = "off";
+      if (int from = adaptiveStart(settings_.finest, settings_.coarsest); from > settings_.finest)
+        step.request.reuseSpacing = from;
+      state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
+      break;
     case State::Rocking:
       // an oscillating turn, one period over the loop's frames
       step.request.spacing = settings_.finest;
+      if (settings_.exactAtRest) step.request.adaptive = "off";
       step.rockFrame = rock_;
       step.rockAzimuth = settings_.rockAmplitude * std::sin(2 * M_PI * rock_ / settings_.rockFrames);
       if (++rock_ == settings_.rockFrames) state_ = State::Done;

@@ -22,6 +22,13 @@ struct InteractionSettings {
   // straight to the finest level (one between would reuse nothing).
   std::string adaptive = "off";
   float threshold = 0.05f;
+  // With adaptive sampling, once the finest level is shown: that level again
+  // with every pixel cast, and the cine loop so. Adaptive sampling fills in
+  // where neighbouring samples agree and can miss what lies between them;
+  // it gives sharper moving frames and a quick first frame in a pause, and
+  // then the user at rest sees the image itself. Off, the finest adaptive
+  // frame is the last (`vol2 render --adaptive` writes what it gives).
+  bool exactAtRest = true;
 };
 
 // The spacing an adaptive frame at `spacing` starts from: four times its
@@ -47,7 +54,8 @@ class RefinementSchedule {
   const InteractionSettings& settings() const { return settings_; }
 
  private:
-  enum class State { Moving, Filling, Refining, Rocking, Done };
+  enum class State { Moving, Filling, Refining, Completing, Rocking, Done };
+  State afterFinest() const;  // what follows the finest level's frame
   InteractionSettings settings_;
   State state_ = State::Moving;
   int level_ = 0;       // current spacing

@@ -265,7 +265,10 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
   FrameResult f = r.pipeline->render(camera, current.options, step->request);
   if (current.overlay) drawLoadOverlay(f.image, f, current.shape.balance);
   const InteractionSettings& in = current.interaction;
-  bool fine = step->request.spacing == in.finest;
+  const bool fine = step->request.spacing == in.finest;
+  // the view as it will stay: the finest level, every pixel cast (an
+  // adaptive frame there is followed by the exact one)
+  const bool converged = fine && (step->request.adaptive == "off" || !in.exactAtRest);
   auto t0 = Clock::now();
   std::string jpeg = encodeJpeg(f.image, jpegQuality(fine));
   double encodeMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -278,7 +281,8 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
               {"spacing", step->request.spacing},
               {"coarsest", in.coarsest},
               {"finest", in.finest},
-              {"converged", fine},
+              {"converged", converged},
+              {"adaptive", step->request.adaptive},
               {"partial_phase", step->request.partialPhase},
               {"partial_phases", step->request.partialPhases},
               {"rock_frame", step->rockFrame},

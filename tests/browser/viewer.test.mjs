@@ -42,6 +42,25 @@ test('after a pause the refinement level reaches full resolution', async () => {
   await shot('converged');
 });
 
+test('with adaptive sampling a pause ends on the same image, every pixel cast', async () => {
+  const exact = await pixels();
+  // Focus moves change nothing more: a field edited before sends its change
+  // again when it loses focus, which would start the schedule over.
+  await page.evaluate(() => document.activeElement?.blur());
+  // a loose threshold: the adaptive frame alone would visibly differ
+  await page.fill('#threshold', '0.2');
+  await page.locator('#threshold').blur();
+  await page.selectOption('#adaptive', 'partial');
+  await page.waitForFunction(() => window.vol2Viewer.settings?.adaptive === 'partial', null, { timeout: 10000 });
+  await waitForConverged(await page.evaluate(() => window.vol2Viewer.version));
+  assert.equal(await page.textContent('#level'), '1 px (finest)');
+  const last = await page.evaluate(() => window.vol2Viewer.last);
+  assert.equal(last.adaptive, 'off', 'the converged frame is cast whole');
+  const d = meanDifference(exact, await pixels());
+  assert.equal(d, 0, `mean difference ${d} from the image without adaptive sampling`);
+  await waitForConverged(await changeControl(() => page.selectOption('#adaptive', 'off')));
+});
+
 test('a drag changes the image, coarse while moving, then refines to full', async () => {
   const before = await pixels();
   const version = await page.evaluate(() => window.vol2Viewer.last.version);
