@@ -13,6 +13,7 @@
 #include "pipeline/nodes.h"
 #include "pipeline/square_parts.h"
 #include "pipeline/volume_part.h"
+#include "render/ray_blocks.h"
 #include "vol2/error.h"
 #include "sampling/adaptive_square.h"
 
@@ -131,7 +132,7 @@ class Caster {
 
   // The samples of `part` this frame casts, in row-major order (as a
   // Segments message holds them), cast a block of 4x4 positions at a time
-  // and appended to `out`; returns how many.
+  // (castInBlocks) and appended to `out`; returns how many.
   std::size_t castPart(const SampleRect& part, RenderStats& stats, std::vector<RaySegment>& out) const {
     const int width = part.x1 - part.x0;
     std::vector<int> slot;  // where each position's segment goes
@@ -139,20 +140,13 @@ class Caster {
     const std::size_t first = out.size();
     out.resize(first + std::size_t(count));
     if (!frame_) return std::size_t(count);
-    constexpr int kBlock = 4;
-    const double s = grid_.spacing;
-    for (int by = part.y0; by < part.y1; by += kBlock)
-      for (int bx = part.x0; bx < part.x1; bx += kBlock) {
-        double px[kBlock * kBlock], py[kBlock * kBlock];
-        int to[kBlock * kBlock], n = 0;
-        for (int y = by; y < std::min(by + kBlock, part.y1); ++y)
-          for (int x = bx; x < std::min(bx + kBlock, part.x1); ++x)
-            if (int i = slot[std::size_t(y - part.y0) * width + (x - part.x0)]; i >= 0)
-              px[n] = x * s + 0.5, py[n] = y * s + 0.5, to[n++] = i;
-        RaySegment segment[kBlock * kBlock];
-        frame_->castMany(px, py, n, segment, stats, unitTriangles_);
-        for (int i = 0; i < n; ++i) out[first + std::size_t(to[i])] = segment[i];
-      }
+    castInBlocks(
+        part.x0, part.y0, part.x1, part.y1, grid_.spacing,
+        [&](int x, int y) { return std::ptrdiff_t(slot[std::size_t(y - part.y0) * width + (x - part.x0)]); },
+        [&](const double* px, const double* py, int n, RaySegment* segments) {
+          frame_->castMany(px, py, n, segments, stats, unitTriangles_);
+        },
+        [&](std::ptrdiff_t to, const RaySegment& segment) { out[first + std::size_t(to)] = segment; });
     return std::size_t(count);
   }
 

@@ -11,6 +11,7 @@
 #include "render/core_function.h"
 #include "render/line_drawing.h"
 #include "render/prepared_frame.h"
+#include "render/ray_blocks.h"
 #include "render/render_field.h"
 
 namespace vol2 {
@@ -114,21 +115,13 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
     int x0 = (tile % tilesX) * side, y0 = (tile / tilesX) * side;
     std::vector<std::uint32_t> triangles;
     if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + side, y0 + side);
-    // blocks of 4x4 pixels: a packet's rays (castMany) are each other's neighbours
-    constexpr int kBlock = 4;
-    const int x1 = std::min(x0 + side, options.width), y1 = std::min(y0 + side, options.height);
-    for (int by = y0; by < y1; by += kBlock)
-      for (int bx = x0; bx < x1; bx += kBlock) {
-        double px[kBlock * kBlock], py[kBlock * kBlock];
-        std::size_t at[kBlock * kBlock];
-        int n = 0;
-        for (int y = by; y < std::min(by + kBlock, y1); ++y)
-          for (int x = bx; x < std::min(bx + kBlock, x1); ++x, ++n)
-            px[n] = x + 0.5, py[n] = y + 0.5, at[n] = std::size_t(y) * options.width + x;
-        RaySegment s[kBlock * kBlock];
-        frame.castMany(px, py, n, s, st, &triangles);
-        for (int i = 0; i < n; ++i) img.rgba[at[i]] = s[i].rgba, img.depth[at[i]] = s[i].depth;
-      }
+    castInBlocks(
+        x0, y0, std::min(x0 + side, options.width), std::min(y0 + side, options.height), 1.0,
+        [&](int x, int y) { return std::ptrdiff_t(y) * options.width + x; },
+        [&](const double* px, const double* py, int n, RaySegment* out) {
+          frame.castMany(px, py, n, out, st, &triangles);
+        },
+        [&](std::ptrdiff_t at, const RaySegment& s) { img.rgba[std::size_t(at)] = s.rgba, img.depth[std::size_t(at)] = s.depth; });
     perThread[worker] += st;
   });
   drawLines(img, camera, options.geometry.lines);  // as the resampler does
