@@ -92,8 +92,8 @@ class PlyReader {
         if (type == "list") {
           std::string countType, itemType;
           words >> countType >> itemType >> p.name;
-          int cs;
-          bool ci, cs2;
+          int cs = 0;
+          bool ci = false, cs2 = false;
           okType = scalarType(countType, cs, ci, cs2) && ci && scalarType(itemType, p.size, p.integer, p.isSigned);
           p.list = true, p.countSize = cs;
         } else {
@@ -121,6 +121,9 @@ class PlyReader {
       at_ += std::size_t(stop - begin);
       return v;
     }
+    // the scalar types' sizes are 1 to 8 bytes (said here, so that the
+    // compiler knows the reads below stay inside b)
+    if (size < 1 || size > 8) fail("PLY value of " + std::to_string(size) + " bytes");
     if (at_ + std::size_t(size) > in_.size()) fail("PLY data ends early (truncated)");
     unsigned char b[8];
     std::memcpy(b, in_.data() + at_, std::size_t(size));
