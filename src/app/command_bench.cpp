@@ -204,7 +204,8 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
         });
         const double frames = double(t.ms.size());
         nlohmann::json j{{"bench", "levels"}, {"file", v.source}, {"mode", mode}, {"size", {options.width, options.height}},
-                         {"level", level}, {"adaptive", adaptive}, {"adaptive_from", request.adaptiveFrom},
+                         {"level", level}, {"adaptive", adaptive},
+                         {"adaptive_from", request.adaptive == "off" ? nlohmann::json() : nlohmann::json(request.adaptiveFrom)},
                          {"threshold", cl.threshold}, {"frames", t.ms.size()}, {"ms_median", t.median()},
                          {"fps", 1000.0 / t.median()}, {"rays_per_frame", double(rays) / frames},
                          {"samples_per_frame", double(samples) / frames},
