@@ -135,6 +135,13 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinestThenTo
     if (st->rockFrame < 0) sampling.push_back(st->request.adaptive);
   }
   EXPECT_EQ(sampling, (std::vector<std::string>{"full", "off"}));
+  // One level only: the adaptive frame casts every pixel, nothing to complete
+  s.coarsest = s.finest = 2;
+  RefinementSchedule one(s);
+  sampling.clear();
+  while (auto st = one.next())
+    if (st->rockFrame < 0) sampling.push_back(st->request.adaptive);
+  EXPECT_EQ(sampling, (std::vector<std::string>{"full"}));
 }
 
 TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {

@@ -26,7 +26,9 @@ void RefinementSchedule::viewChanged() {
 }
 
 RefinementSchedule::State RefinementSchedule::afterFinest() const {
-  if (settings_.adaptive != "off" && settings_.exactAtRest) return State::Completing;
+  // (an adaptive frame that starts at its own spacing has cast every pixel)
+  const bool interpolated = adaptiveStart(settings_.finest, settings_.coarsest) > settings_.finest;
+  if (settings_.adaptive != "off" && settings_.exactAtRest && interpolated) return State::Completing;
   return settings_.rockFrames > 0 ? State::Rocking : State::Done;
 }
 
@@ -65,8 +67,7 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
       // the compositors, not cast again
       step.request.spacing = settings_.finest;
       step.request.adaptive = "off";
-      if (int from = adaptiveStart(settings_.finest, settings_.coarsest); from > settings_.finest)
-        step.request.reuseSpacing = from;
+      step.request.reuseSpacing = adaptiveStart(settings_.finest, settings_.coarsest);
       state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
       break;
     case State::Rocking:
