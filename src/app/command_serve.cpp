@@ -46,7 +46,10 @@ server::ViewerSettings initialSettings(const CommandLine& cl, const Volume& v) {
   s.interaction.rockFrames = cl.rockFrames > 0 ? cl.rockFrames : 7;  // the viewer rocks by default
   s.interaction.rockAmplitude = cl.rockAmplitude;
   s.interaction.filter = cl.filter;
-  s.interaction.adaptive = cl.adaptive;
+  // while the view moves, every 16th pixel refined to every 4th where the
+  // image changes (the paper's Plate 1), sharper than every 16th alone; at
+  // rest a quick adaptive frame, then the image itself (exactAtRest)
+  s.interaction.adaptive = cl.adaptive.empty() ? "partial" : cl.adaptive;
   s.interaction.threshold = cl.threshold;
   s.shape = cl.shape;
   if (s.shape.casters == 0) s.shape.casters = int(std::max(1u, std::thread::hardware_concurrency()));

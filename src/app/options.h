@@ -57,7 +57,7 @@ struct CommandLine {
   std::string filter = "bilinear";
   std::string framesOut;
   bool quality = false;
-  std::string adaptive = "off";
+  std::string adaptive;  // partial, full or off; empty: the command's default (off; vol2 serve: partial)
   float threshold = 0.05f;
   // serve: where to listen, the page's folder, whether clients may reshape the pipeline
   std::string host = "127.0.0.1";

@@ -42,23 +42,30 @@ test('after a pause the refinement level reaches full resolution', async () => {
   await shot('converged');
 });
 
-test('with adaptive sampling a pause ends on the same image, every pixel cast', async () => {
-  const exact = await pixels();
+test('with adaptive sampling (the default) a pause ends on the image without it', async () => {
   // Focus moves change nothing more: a field edited before sends its change
   // again when it loses focus, which would start the schedule over.
   await page.evaluate(() => document.activeElement?.blur());
+  const choose = async (adaptive) => {
+    await page.selectOption('#adaptive', adaptive);
+    await page.waitForFunction((a) => window.vol2Viewer.settings?.adaptive === a, adaptive, { timeout: 10000 });
+    await waitForConverged(await page.evaluate(() => window.vol2Viewer.version));
+  };
+  assert.equal(await page.inputValue('#adaptive'), 'partial', 'vol2 serve samples adaptively by default');
+  await choose('off');
+  const exact = await pixels();
   // a loose threshold: the adaptive frame alone would visibly differ
   await page.fill('#threshold', '0.2');
   await page.locator('#threshold').blur();
-  await page.selectOption('#adaptive', 'partial');
-  await page.waitForFunction(() => window.vol2Viewer.settings?.adaptive === 'partial', null, { timeout: 10000 });
-  await waitForConverged(await page.evaluate(() => window.vol2Viewer.version));
+  await choose('partial');
   assert.equal(await page.textContent('#level'), '1 px (finest)');
   const last = await page.evaluate(() => window.vol2Viewer.last);
   assert.equal(last.adaptive, 'off', 'the converged frame is cast whole');
   const d = meanDifference(exact, await pixels());
   assert.equal(d, 0, `mean difference ${d} from the image without adaptive sampling`);
-  await waitForConverged(await changeControl(() => page.selectOption('#adaptive', 'off')));
+  await page.fill('#threshold', '0.05');
+  await page.locator('#threshold').blur();
+  await page.waitForFunction(() => Math.abs(window.vol2Viewer.settings?.threshold - 0.05) < 1e-6, null, { timeout: 10000 });
 });
 
 test('a drag changes the image, coarse while moving, then refines to full', async () => {
