@@ -469,6 +469,19 @@ TEST_F(ServeProtocol, WithAdaptiveSamplingAPauseEndsOnTheImageItself) {
   const vol2::test::Png exact = pixels(vol2::encodePng(direct));
   EXPECT_LE(largestDifference(shown, exact), 1) << "the view at rest is the image itself";
   EXPECT_GT(largestDifference(pixels(vol2::encodePng(adaptive)), exact), 4) << "which the adaptive frame is not";
+
+  // One level only: the adaptive frame casts every pixel and is the converged one
+  c.send(R"({"type":"set","refine":[1,1]})");
+  const std::uint64_t one = c.readText("state")["version"];
+  bool arrived = false;
+  for (int i = 0; i < 400 && !arrived; ++i) {
+    auto m = c.read();
+    ASSERT_TRUE(m);
+    if (!m->text) continue;
+    json h = json::parse(m->data);
+    arrived = h["type"] == "frame" && h["version"] >= one && h["converged"];
+  }
+  EXPECT_TRUE(arrived) << "a one-level range converges too";
 }
 
 // ---- geometry: meshes, the box, the cut plane -------------------------------------

@@ -267,8 +267,10 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
   const InteractionSettings& in = current.interaction;
   const bool fine = step->request.spacing == in.finest;
   // the view as it will stay: the finest level, every pixel cast (an
-  // adaptive frame there is followed by the exact one)
-  const bool converged = fine && (step->request.adaptive == "off" || !in.exactAtRest);
+  // adaptive frame there that interpolates is followed by the exact one)
+  const FrameRequest& q = step->request;
+  const bool everyPixel = q.adaptive == "off" || q.adaptiveFrom <= q.spacing;
+  const bool converged = fine && (everyPixel || !in.exactAtRest);
   auto t0 = Clock::now();
   std::string jpeg = encodeJpeg(f.image, jpegQuality(fine));
   double encodeMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
