@@ -60,7 +60,7 @@ function showFrame(header, blob) {
       bitmap.close();
       viewer.framesShown += 1;
       viewer.last = header;
-      viewer.history.push({ seq: header.seq, version: header.version, spacing: header.spacing });
+      viewer.history.push({ seq: header.seq, version: header.version, spacing: header.spacing, adaptive: header.adaptive });
       if (viewer.history.length > 500) viewer.history.shift();
       showStats(header);
     })

@@ -37,8 +37,10 @@ test('after a pause the refinement level reaches full resolution', async () => {
   const v = await changeControl(() => page.fill('#rock', '0').then(() => page.dispatchEvent('#rock', 'change')));
   await waitForConverged(v);
   assert.equal(await page.textContent('#level'), '1 px (finest)');
-  const spacings = await page.evaluate((v) => window.vol2Viewer.history.filter((h) => h.version >= v).map((h) => h.spacing), v);
-  assert.ok(spacings.some((s) => s > 1), `a coarse frame first, saw spacings ${spacings}`);
+  // a quicker frame first: a coarser level, or (the default) one sampled adaptively
+  const frames = await page.evaluate((v) => window.vol2Viewer.history.filter((h) => h.version >= v), v);
+  assert.ok(frames.some((h) => h.spacing > 1 || h.adaptive !== 'off'),
+    `a coarser or adaptive frame first, saw ${frames.map((h) => `${h.spacing} px ${h.adaptive}`)}`);
   await shot('converged');
 });
 
