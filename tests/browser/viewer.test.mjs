@@ -22,6 +22,19 @@ const pixels = () => pixelsOf(page);
 const waitForConverged = (version) => converged(page, version);
 const changeControl = (action) => change(page, action);
 
+// The converged frame of the view after a drag: on a busy machine the view
+// can converge between two of the drag's moves, so a converged frame counts
+// once no newer view has followed it for a while.
+async function waitForViewAtRest(version) {
+  for (let v = version; ;) {
+    await waitForConverged(v);
+    await page.waitForTimeout(400);
+    const last = await page.evaluate(() => window.vol2Viewer.last);
+    if (last.converged && last.version === v) return;
+    v = Math.max(v, last.version);
+  }
+}
+
 // ---- the tests, in the order a user meets them --------------------------------
 
 test('the page loads and shows a non-blank image', async () => {
@@ -79,7 +92,7 @@ test('a drag changes the image, coarse while moving, then refines to full', asyn
   await page.mouse.down();
   for (let i = 1; i <= 10; ++i) await page.mouse.move(x + 12 * i, y + 4 * i);
   await page.mouse.up();
-  await waitForConverged(version + 1);
+  await waitForViewAtRest(version + 1);
   const after = await pixels();
   const d = meanDifference(before, after);
   assert.ok(d > 1, `mean difference ${d} after orbiting`);
