@@ -437,15 +437,11 @@ TEST_F(ServeProtocol, WithAdaptiveSamplingAPauseEndsOnTheImageItself) {
   const std::uint64_t version = c.readText("state")["version"];
   json converged;
   for (int i = 0; i < 400 && converged.is_null(); ++i) {
-    auto m = c.read();
-    ASSERT_TRUE(m);
-    if (!m->text) continue;
-    json h = json::parse(m->data);
-    if (h["type"] != "frame" || h["version"] < version) continue;
+    json h = frameOfVersion(c, version);
+    ASSERT_FALSE(h.is_null()) << "no converged frame";
     if (h["adaptive"] != "off") EXPECT_FALSE(h["converged"]) << "an adaptive frame is not the view at rest";
     if (h["converged"]) converged = h;
   }
-  ASSERT_FALSE(converged.is_null()) << "no converged frame";
   EXPECT_EQ(converged["adaptive"], "off");
   EXPECT_EQ(converged["spacing"], 1);
 
@@ -473,15 +469,10 @@ TEST_F(ServeProtocol, WithAdaptiveSamplingAPauseEndsOnTheImageItself) {
   // One level only: the adaptive frame casts every pixel and is the converged one
   c.send(R"({"type":"set","refine":[1,1]})");
   const std::uint64_t one = c.readText("state")["version"];
-  bool arrived = false;
-  for (int i = 0; i < 400 && !arrived; ++i) {
-    auto m = c.read();
-    ASSERT_TRUE(m);
-    if (!m->text) continue;
-    json h = json::parse(m->data);
-    arrived = h["type"] == "frame" && h["version"] >= one && h["converged"];
+  json h;
+  for (int i = 0; i < 400 && !(h = frameOfVersion(c, one)).is_null() && !h["converged"]; ++i) {
   }
-  EXPECT_TRUE(arrived) << "a one-level range converges too";
+  EXPECT_TRUE(!h.is_null() && h["converged"]) << "a one-level range converges too";
 }
 
 // ---- geometry: meshes, the box, the cut plane -------------------------------------
