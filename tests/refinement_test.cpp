@@ -135,6 +135,14 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinestThenTo
     if (st->rockFrame < 0) sampling.push_back(st->request.adaptive);
   }
   EXPECT_EQ(sampling, (std::vector<std::string>{"full", "off"}));
+  // Partial updating does not repeat an adaptive frame, which renews its whole level
+  s.coarsest = 16, s.partialPhases = 4;
+  RefinementSchedule renewed(s);
+  sampling.clear();
+  while (auto st = renewed.next())
+    if (st->rockFrame < 0) sampling.push_back(st->request.adaptive + " " + std::to_string(st->request.spacing));
+  EXPECT_EQ(sampling, (std::vector<std::string>{"full 4", "full 1", "off 1"}));
+  s.partialPhases = 1;
   // One level only: the adaptive frame casts every pixel, nothing to complete
   s.coarsest = s.finest = 2;
   RefinementSchedule one(s);

@@ -40,14 +40,18 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
   switch (state_) {
     case State::Moving:
     case State::Filling:
+    {
       // coarse frames; with partial updating, one phase of the grid each, so
       // that the coarsest level has filled in after `partialPhases` frames
+      // (an adaptive frame renews its whole level: one fills it)
+      const int phases = settings_.adaptive == "off" ? settings_.partialPhases : 1;
       step.request.spacing = level_;
-      step.request.partialPhases = settings_.partialPhases;
-      step.request.partialPhase = frameCounter_ % settings_.partialPhases;
+      step.request.partialPhases = phases;
+      step.request.partialPhase = frameCounter_ % phases;
       ++phaseFrames_;
-      state_ = phaseFrames_ >= settings_.partialPhases ? State::Refining : State::Filling;
+      state_ = phaseFrames_ >= phases ? State::Refining : State::Filling;
       break;
+    }
     case State::Refining:
       if (level_ > settings_.finest) {
         // an adaptive frame samples its squares anew whatever came before
