@@ -28,13 +28,6 @@ std::string launcher(int ranks) {
 constexpr const char* kAllowRoot = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ";
 std::string mpirun(int ranks) { return kAllowRoot + launcher(ranks); }
 
-int maxDifference(const Png& a, const Png& b) {
-  if (a.rgba.size() != b.rgba.size() || a.rgba.empty()) return 1 << 20;
-  int d = 0;
-  for (std::size_t i = 0; i < a.rgba.size(); ++i) d = std::max(d, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
-  return d;
-}
-
 class MpiRender : public ScratchFolderTest {};
 
 TEST_F(MpiRender, SameImageAsInOneProcess) {

@@ -102,6 +102,8 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinestThenTo
   EXPECT_EQ(steps[2].request.adaptive, "off") << "then every pixel cast";
   EXPECT_EQ(steps[2].request.spacing, 1);
   EXPECT_EQ(steps[2].request.reuseSpacing, 4) << "but the adaptive frame's first lattice";
+  EXPECT_FALSE(steps[1].converged) << "the adaptive frame is not the view at rest";
+  EXPECT_TRUE(steps[2].converged);
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(steps[3 + k].rockFrame, k);
     EXPECT_EQ(steps[3 + k].request.adaptive, "off") << "the cine loop as the view at rest";
@@ -117,6 +119,7 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinestThenTo
   while (auto st = adaptiveOnly.next()) steps.push_back(*st);
   ASSERT_EQ(steps.size(), 1u + 1u + 3u);
   for (const auto& st : steps) EXPECT_EQ(st.request.adaptive, "partial");
+  EXPECT_TRUE(steps[1].converged) << "nothing follows it";
   for (int k = 2; k < 5; ++k) EXPECT_EQ(steps[k].request.adaptiveFrom, 4) << "the cine loop as at rest";
   s.exactAtRest = true;
   // Without adaptive sampling the same settings step through every level

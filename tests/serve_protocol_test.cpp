@@ -456,15 +456,10 @@ TEST_F(ServeProtocol, WithAdaptiveSamplingAPauseEndsOnTheImageItself) {
     vol2::test::writeFile(dir + "/image.png", png);
     return vol2::test::readPng(dir + "/image.png");
   };
-  auto largestDifference = [](const vol2::test::Png& a, const vol2::test::Png& b) {
-    int d = a.rgba.size() == b.rgba.size() && !a.rgba.empty() ? 0 : 255;
-    for (std::size_t i = 0; d < 255 && i < a.rgba.size(); ++i) d = std::max(d, std::abs(a.rgba[i] - b.rgba[i]));
-    return d;
-  };
   const vol2::test::Png shown = pixels(httpGet(server->port(), "/snapshot.png").body());
   const vol2::test::Png exact = pixels(vol2::encodePng(direct));
-  EXPECT_LE(largestDifference(shown, exact), 1) << "the view at rest is the image itself";
-  EXPECT_GT(largestDifference(pixels(vol2::encodePng(adaptive)), exact), 4) << "which the adaptive frame is not";
+  EXPECT_LE(vol2::test::maxDifference(shown, exact), 1) << "the view at rest is the image itself";
+  EXPECT_GT(vol2::test::maxDifference(pixels(vol2::encodePng(adaptive)), exact), 4) << "which the adaptive frame is not";
 
   // One level only: the adaptive frame casts every pixel and is the converged one
   c.send(R"({"type":"set","refine":[1,1]})");

@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -65,6 +67,13 @@ Png readPng(const std::string& path) {
   out.width = int(image.width), out.height = int(image.height);
   out.rgba = std::move(pixels);
   return out;
+}
+
+int maxDifference(const Png& a, const Png& b) {
+  if (a.rgba.size() != b.rgba.size() || a.rgba.empty()) return 1 << 20;
+  int d = 0;
+  for (std::size_t i = 0; i < a.rgba.size(); ++i) d = std::max(d, std::abs(int(a.rgba[i]) - int(b.rgba[i])));
+  return d;
 }
 
 CommandResult runShell(const std::string& command) {

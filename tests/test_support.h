@@ -30,6 +30,9 @@ struct Png {
   std::vector<unsigned char> rgba;
 };
 Png readPng(const std::string& path);
+// The largest difference of any channel of any pixel, 0..255 (more when the
+// sizes differ or an image is empty).
+int maxDifference(const Png& a, const Png& b);
 
 // A whole file as bytes (empty if it cannot be read), and the reverse.
 std::string readFile(const std::string& path);

@@ -42,7 +42,7 @@ int renderSequence(const CommandLine& cl, const Volume& v, Pipeline& pipeline, c
   settings.rockFrames = cl.rockFrames;
   settings.rockAmplitude = cl.rockAmplitude;
   settings.filter = cl.filter;
-  settings.adaptive = cl.adaptive.empty() ? "off" : cl.adaptive;
+  settings.adaptive = cl.adaptiveOr("off");
   settings.threshold = cl.threshold;
   settings.exactAtRest = false;  // the image written is the one adaptive sampling gives
   RefinementSchedule schedule(settings);
@@ -90,7 +90,7 @@ int runRender(const CommandLine& cl) {
   RenderOptions options = renderOptionsFor(cl, v, cl.render.mode);
   Pipeline pipeline(v, cl.shape);
   if (!cl.writeViewFile.empty()) writeCamera(camera, cl.writeViewFile);
-  if (cl.refine || cl.rockFrames > 0 || cl.partialPhases > 1 || (!cl.adaptive.empty() && cl.adaptive != "off"))
+  if (cl.refine || cl.rockFrames > 0 || cl.partialPhases > 1 || cl.adaptiveOr("off") != "off")
     return renderSequence(cl, v, pipeline, camera, options);
   FrameRequest request;
   request.filter = cl.filter;

@@ -49,7 +49,7 @@ server::ViewerSettings initialSettings(const CommandLine& cl, const Volume& v) {
   // while the view moves, every 16th pixel refined to every 4th where the
   // image changes (the paper's Plate 1), sharper than every 16th alone; at
   // rest a quick adaptive frame, then the image itself (exactAtRest)
-  s.interaction.adaptive = cl.adaptive.empty() ? "partial" : cl.adaptive;
+  s.interaction.adaptive = cl.adaptiveOr("partial");
   s.interaction.threshold = cl.threshold;
   s.shape = cl.shape;
   if (s.shape.casters == 0) s.shape.casters = int(std::max(1u, std::thread::hardware_concurrency()));

@@ -58,6 +58,7 @@ struct CommandLine {
   std::string framesOut;
   bool quality = false;
   std::string adaptive;  // partial, full or off; empty: the command's default (off; vol2 serve: partial)
+  std::string adaptiveOr(const std::string& commandDefault) const { return adaptive.empty() ? commandDefault : adaptive; }
   float threshold = 0.05f;
   // serve: where to listen, the page's folder, whether clients may reshape the pipeline
   std::string host = "127.0.0.1";

@@ -26,9 +26,8 @@ void RefinementSchedule::viewChanged() {
 }
 
 RefinementSchedule::State RefinementSchedule::afterFinest() const {
-  // (an adaptive frame that starts at its own spacing has cast every pixel)
-  const bool interpolated = adaptiveStart(settings_.finest, settings_.coarsest) > settings_.finest;
-  if (settings_.adaptive != "off" && settings_.exactAtRest && interpolated) return State::Completing;
+  if (settings_.exactAtRest && !castsEveryPixel(settings_.adaptive, settings_.finest, settings_.coarsest))
+    return State::Completing;
   return settings_.rockFrames > 0 ? State::Rocking : State::Done;
 }
 
@@ -85,7 +84,10 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
     case State::Done:
       return std::nullopt;
   }
-  step.request.adaptiveFrom = adaptiveStart(step.request.spacing, settings_.coarsest);
+  const FrameRequest& q = step.request;
+  step.request.adaptiveFrom = adaptiveStart(q.spacing, settings_.coarsest);
+  step.converged = q.spacing == settings_.finest &&
+                   (castsEveryPixel(q.adaptive, q.spacing, settings_.coarsest) || !settings_.exactAtRest);
   ++frameCounter_;
   return step;
 }

@@ -5,6 +5,7 @@
 // finest level is done, the frames of the rocking cine loop.
 #include <algorithm>
 #include <optional>
+#include <string>
 
 #include "vol2/pipeline.h"
 
@@ -37,6 +38,11 @@ struct InteractionSettings {
 // feature narrower than the first lattice can fall between its rays and is
 // then missed, however fine the frame ends.
 inline int adaptiveStart(int spacing, int coarsest) { return std::min(coarsest, 4 * spacing); }
+// Whether a frame so sampled at `spacing` casts every pixel of its level
+// (an adaptive one that starts at its own spacing has nothing to fill in).
+inline bool castsEveryPixel(const std::string& adaptive, int spacing, int coarsest) {
+  return adaptive == "off" || adaptiveStart(spacing, coarsest) <= spacing;
+}
 
 class RefinementSchedule {
  public:
@@ -44,6 +50,9 @@ class RefinementSchedule {
     FrameRequest request;
     int rockFrame = -1;      // >= 0: a frame of the cine loop
     double rockAzimuth = 0;  // its turn from the user's view, degrees
+    // The view as it stays: the finest level, every pixel cast (or, without
+    // exactAtRest, the finest adaptive frame, which nothing follows).
+    bool converged = false;
   };
 
   explicit RefinementSchedule(const InteractionSettings& s);

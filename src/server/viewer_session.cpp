@@ -266,11 +266,6 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
   if (current.overlay) drawLoadOverlay(f.image, f, current.shape.balance);
   const InteractionSettings& in = current.interaction;
   const bool fine = step->request.spacing == in.finest;
-  // the view as it will stay: the finest level, every pixel cast (an
-  // adaptive frame there that interpolates is followed by the exact one)
-  const FrameRequest& q = step->request;
-  const bool everyPixel = q.adaptive == "off" || q.adaptiveFrom <= q.spacing;
-  const bool converged = fine && (everyPixel || !in.exactAtRest);
   auto t0 = Clock::now();
   std::string jpeg = encodeJpeg(f.image, jpegQuality(fine));
   double encodeMs = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -283,7 +278,7 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
               {"spacing", step->request.spacing},
               {"coarsest", in.coarsest},
               {"finest", in.finest},
-              {"converged", converged},
+              {"converged", step->converged},
               {"adaptive", step->request.adaptive},
               {"partial_phase", step->request.partialPhase},
               {"partial_phases", step->request.partialPhases},
