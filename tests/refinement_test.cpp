@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pipeline/work_units.h"
+#include "sampling/adaptive_square.h"
 #include "sampling/refinement.h"
 #include "test_support.h"
 #include "vol2/vol2.h"
@@ -182,15 +183,41 @@ TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {
   }
 }
 
+// The pixels of the image an adaptive frame (partial subdivision from every
+// `from` pixels down to every one) casts, worked out apart from the
+// pipeline: each 64-pixel square sampled by sampleSquare on the direct
+// renderer's rays, its own pixels counted (not its far edge, the next
+// square's).
+std::uint64_t adaptivelyCast(const Volume& v, const Camera& cam, const RenderOptions& o, int from, float threshold) {
+  Renderer renderer(v);
+  const Frame frame = renderer.prepare(cam, o);
+  constexpr int kSide = 64;
+  std::uint64_t cast = 0;
+  for (int y0 = 0; y0 < o.height; y0 += kSide)
+    for (int x0 = 0; x0 < o.width; x0 += kSide) {
+      const AdaptiveSquare sq = sampleSquare(kSide, from, Subdivision::Partial, threshold, true, [&](int x, int y) {
+        const double px = x0 + x + 0.5, py = y0 + y + 0.5;
+        RaySegment r;
+        RenderStats stats;
+        frame.castMany(&px, &py, 1, &r, stats, {});
+        return sampleOf(r);
+      });
+      for (int y = 0; y < kSide && y0 + y < o.height; ++y)
+        for (int x = 0; x < kSide && x0 + x < o.width; ++x) cast += sq.wasCast(x, y);
+    }
+  return cast;
+}
+
 // A pause with adaptive sampling: its first frame fills in where neighbours
 // agree (on these blobs, with a loose threshold, visibly), the next is the
-// full image, cast but for the adaptive frame's first lattice, which the
-// compositors still hold.
+// full image, casting only what the adaptive frame filled in (what it cast
+// the compositors still hold).
 TEST(Refinement, AnAdaptivePauseEndsOnTheImageItself) {
   Volume v = blobs();
   RenderOptions o = options(v);
   Camera cam = Camera::fit(v, 25, 20);
   Image direct = Renderer(v).render(cam, o);
+  const std::uint64_t pixels = std::uint64_t(o.width) * o.height;
   const std::uint64_t lattice = std::uint64_t((o.width + 3) / 4) * std::uint64_t((o.height + 3) / 4);
   for (int slabs : {1, 2}) {
     Pipeline p(v, {2, 3, slabs, Balance::Rows});
@@ -202,8 +229,15 @@ TEST(Refinement, AnAdaptivePauseEndsOnTheImageItself) {
     ASSERT_EQ(frames.size(), 3u);  // moving, adaptive at rest, exact
     EXPECT_GT(maxDifference(frames[1].image, direct), 4.0f / 255) << "the adaptive frame interpolates";
     EXPECT_LE(maxDifference(frames[2].image, direct), 1.0f / 255) << slabs << " slabs";
-    EXPECT_EQ(frames[2].stats.render.rays, (std::uint64_t(o.width) * o.height - lattice) * slabs)
-        << "every pixel but the first lattice's cast";
+    const std::uint64_t rays = frames[2].stats.render.rays / std::uint64_t(slabs);
+    if (slabs == 1) {  // the caster decides on whole rays, as the direct renderer casts them
+      const FrameRequest& adaptive = frames[1].request;
+      EXPECT_EQ(rays, pixels - adaptivelyCast(v, cam, o, adaptive.adaptiveFrom, adaptive.threshold))
+          << "every pixel but those the adaptive frame cast";
+    }
+    // (with slabs, on composited samples: bounds) its squares' far edges counted too
+    EXPECT_GE(rays, pixels - frames[1].stats.render.rays / std::uint64_t(slabs)) << slabs << " slabs";
+    EXPECT_LT(rays + lattice, pixels) << "less than all but the first lattice";
   }
 }
 

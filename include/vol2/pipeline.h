@@ -65,6 +65,10 @@ struct PipelineStats {
 struct FrameRequest {
   int spacing = 1;        // pixels between samples (successive refinement level)
   int reuseSpacing = 0;   // this coarser level of the same view is on the compositors: not cast again
+  // The frame just before was an adaptive one of the same view at this
+  // spacing: what it cast is on the compositors, not cast again (this frame
+  // casts what it filled in).
+  bool reuseAdaptive = false;
   int partialPhases = 1;  // 1, 2 or 4: renew 100%, 50% or 25% of the samples (frameless rendering)
   int partialPhase = 0;
   std::string filter = "bilinear";  // resampling kernel: box, bilinear, biquadratic, pquadratic, bicubic, gaussian

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "pipeline/band_mail.h"
@@ -38,7 +39,7 @@ class Caster {
           auto a = msg::open<msg::WorkAssign>(e);
           if (a.frame != spec_.frame) break;
           if (a.units.empty()) sendMail();  // no more work in this frame
-          else cast(a.units);
+          else cast(a.units, a.castBefore);
           break;
         }
         case msg::Type::CastPositions: {
@@ -75,7 +76,7 @@ class Caster {
     if (!spec.bypassed(Stage::Casters)) frame_.emplace(renderer_->prepare(spec.camera, spec.options));
     // what an abandoned frame left unsent is dropped with it
     segments_ = BandMail(map_, msg::Segments{spec.frame, slab_, {}, {}});
-    squares_ = BandMail(map_, msg::RefinedPart{spec.frame, {}, {}, {}});
+    squares_ = BandMail(map_, msg::RefinedPart{spec.frame, {}, {}, {}, {}});
   }
 
   // The units in order, then their costs to the master. What they give each
@@ -84,11 +85,14 @@ class Caster {
   // which on a machine with few cores takes the time from the casters.
   // Checked after each unit: an assignment may be a quarter of the frame,
   // and the compositors should not wait for all of it.
-  void cast(const std::vector<std::int32_t>& units) {
-    msg::WorkDone done{spec_.frame, slab_, {}, {}};
-    for (int unit : units) {
+  void cast(const std::vector<std::int32_t>& units, const std::vector<CastMask>& castBefore) {
+    if (spec_.reuseCast && castBefore.size() != units.size()) throw std::runtime_error("work without its cast masks");
+    msg::WorkDone done{spec_.frame, slab_, {}, {}, {}};
+    for (std::size_t i = 0; i < units.size(); ++i) {
+      const int unit = units[i];
       done.units.push_back(unit);
-      done.costs.push_back(spec_.refinesOnCompositors(map_.slabs) ? castFirstRound(unit) : cast(unit));
+      if (spec_.refinesOnCompositors(map_.slabs)) done.costs.push_back(castFirstRound(unit));
+      else cast(unit, spec_.reuseCast ? &castBefore[i] : nullptr, done);
       if (segments_.positions() + squares_.positions() >= kMailSamples) sendMail();
     }
     msg::post(t_, node_, NodeMap::kMaster, std::move(done));
@@ -99,7 +103,9 @@ class Caster {
     squares_.send(t_, node_);
   }
 
-  msg::CastCost cast(int unit) {
+  // One unit, its cost (and with adaptive sampling the samples it cast) added
+  // to `done`. `castBefore`: what the frame before cast of it (reuseCast).
+  void cast(int unit, const CastMask* castBefore, msg::WorkDone& done) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
     enterUnit(rect);
@@ -108,24 +114,29 @@ class Caster {
     if (spec_.deliversSquares(map_.slabs)) {
       const AdaptiveSquare square = sampleAdaptively(rect, stats);
       addSquareParts(squares_, grid_, rect, square);
+      done.cast.push_back(castOf(rect, square));
       rays = std::uint64_t(square.raysCast);
     } else {
-      rays = castSegments(rect, stats, segments_);
+      if (castBefore && !(castBefore->rect == rect && castBefore->whole()))
+        throw std::runtime_error("a cast mask that does not fit its unit");
+      rays = castSegments(rect, stats, segments_, castBefore);
     }
     if (delay_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
-    return {std::chrono::duration<double>(Clock::now() - t0).count(), frame_ ? rays : 0, stats.samples,
-            stats.samplesSkipped, stats.raysTerminatedEarly};
+    done.costs.push_back({std::chrono::duration<double>(Clock::now() - t0).count(), frame_ ? rays : 0,
+                          stats.samples, stats.samplesSkipped, stats.raysTerminatedEarly});
   }
 
   // Every sample of the unit this frame casts, as this slab's segments for
   // the compositors of the bands it covers; returns how many.
-  std::uint64_t castSegments(const SampleRect& rect, RenderStats& stats, BandMail<msg::Segments>& mail) {
+  std::uint64_t castSegments(const SampleRect& rect, RenderStats& stats, BandMail<msg::Segments>& mail,
+                             const CastMask* castBefore) {
     std::uint64_t rays = 0;
     for (int band = 0; band < map_.compositors; ++band) {
       SampleRect part = rect.intersect(bandRect(grid_, band, map_.compositors));
       if (part.empty()) continue;
       msg::Segments& m = mail.to(band);
-      if (const std::size_t n = castPart(part, stats, m.segments); n > 0) m.rects.push_back(part), rays += n;
+      if (const std::size_t n = castPart(part, stats, m.segments, castBefore); n > 0)
+        m.rects.push_back(part), rays += n;
     }
     return rays;
   }
@@ -133,10 +144,11 @@ class Caster {
   // The samples of `part` this frame casts, in row-major order (as a
   // Segments message holds them), cast a block of 4x4 positions at a time
   // (castInBlocks) and appended to `out`; returns how many.
-  std::size_t castPart(const SampleRect& part, RenderStats& stats, std::vector<RaySegment>& out) const {
+  std::size_t castPart(const SampleRect& part, RenderStats& stats, std::vector<RaySegment>& out,
+                       const CastMask* castBefore) const {
     const int width = part.x1 - part.x0;
     std::vector<int> slot;  // where each position's segment goes
-    const int count = castSlots(spec_, part, slot);
+    const int count = castSlots(spec_, part, slot, castBefore);
     const std::size_t first = out.size();
     out.resize(first + std::size_t(count));
     if (!frame_) return std::size_t(count);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <map>
 #include <stdexcept>
+#include <utility>
 
 #include "pipeline/band_mail.h"
 #include "pipeline/messages.h"
@@ -47,11 +48,16 @@ class Compositor {
     rect_ = bandRect(grid_, band_, map_.compositors);
     compositing_ = Renderer::compositingOf(spec.options.mode);
     refining_.clear();
+    // what the frame before cast of the band; this frame's, if it is adaptive
+    const CastMask before = std::exchange(cast_, CastMask{});
+    if (spec.reuseCast && !(castFrame_ + 1 == spec.frame && before.rect == rect_))
+      throw std::runtime_error("no record of what the frame before cast");
     // one slab: each segment is its ray's sample, composited as it comes (no
     // copy of them all to composite at the end)
     direct_ = map_.slabs == 1 && !spec.bypassed(Stage::Compositors);
     if (spec.deliversSquares(map_.slabs)) {
       // one finished part of each square that covers the band (no segments)
+      cast_ = CastMask::over(rect_);
       slot_.clear();
       parts_.clear();
       missing_ = 0;
@@ -59,18 +65,14 @@ class Compositor {
       for (const SampleRect& u : units_) missing_ += u.intersect(rect_).empty() ? 0 : 1;
       if (spec.refinesOnCompositors(map_.slabs))  // what this compositor's later rounds cost, for the master
         refinementCost_ = msg::RefinementCost{spec.frame, std::vector<msg::CastCost>(std::size_t(map_.casters)),
-                                              std::vector<double>(units_.size(), 0.0)};
+                                              std::vector<double>(units_.size(), 0.0), {}, {}};
     } else {
-      const int casts = chooseSlots();
+      const int casts = castSlots(spec_, rect_, slot_, spec.reuseCast ? &before : nullptr);
       parts_.assign(direct_ ? 0 : std::size_t(casts) * map_.slabs, RaySegment{});
       missing_ = std::size_t(casts) * map_.slabs;
     }
     if (missing_ == 0) finish();
   }
-
-  // Which samples of the band this frame casts, and where their segments
-  // go (slot_); returns how many.
-  int chooseSlots() { return castSlots(spec_, rect_, slot_); }
 
   void resize(const FrameSpec& spec) {
     width_ = spec.options.width, height_ = spec.options.height;
@@ -133,9 +135,12 @@ class Compositor {
     r.received = 0;
     ++r.round;
     if (r.refinement.complete()) {
-      BandMail<msg::RefinedPart> mail(map_, msg::RefinedPart{spec_.frame, {}, {}, {}});
-      addSquareParts(mail, grid_, units_.at(std::size_t(m.unit)), r.refinement.square());
+      BandMail<msg::RefinedPart> mail(map_, msg::RefinedPart{spec_.frame, {}, {}, {}, {}});
+      const SampleRect& square = units_.at(std::size_t(m.unit));
+      addSquareParts(mail, grid_, square, r.refinement.square());
       mail.send(t_, node_);
+      refinementCost_.units.push_back(m.unit);
+      refinementCost_.cast.push_back(castOf(square, r.refinement.square()));
       refining_.erase(it);
       return;
     }
@@ -160,20 +165,25 @@ class Compositor {
       if (!part.inside(rect_)) throw std::runtime_error("refined part outside the band");
       samples += std::size_t(part.count());
     }
-    if (m.rgba.size() != samples || m.depth.size() != samples) throw std::runtime_error("refined part's samples miscounted");
+    if (m.rgba.size() != samples || m.depth.size() != samples || m.cast.size() != samples)
+      throw std::runtime_error("refined part's samples miscounted");
     if (m.rects.size() > missing_) throw std::runtime_error("more refined parts than squares in the band");
     // an adaptive frame casts every sample of its level (no reuse, no partial updating)
     std::size_t i = 0;
     for (const SampleRect& part : m.rects)
       for (int y = part.y0; y < part.y1; ++y)
-        for (std::size_t x = part.x0, at = pixel(part.x0, y); x < std::size_t(part.x1); ++x, ++i, at += grid_.spacing)
+        for (int x = part.x0; x < part.x1; ++x, ++i) {
+          const std::size_t at = pixel(x, y);
           samples_[at] = m.rgba[i], depth_[at] = m.depth[i];
+          if (m.cast[i]) cast_.set(x, y);
+        }
     missing_ -= m.rects.size();
     if (missing_ == 0) finish();
   }
 
   void finish() {
     auto t0 = Clock::now();
+    castFrame_ = spec_.frame;
     if (spec_.refinesOnCompositors(map_.slabs)) msg::post(t_, node_, NodeMap::kMaster, refinementCost_);
     // segments kept (several slabs, or this stage by-passed) are composited now, unless by-passed
     if (!parts_.empty() && !spec_.bypassed(Stage::Compositors)) compositeParts();
@@ -231,6 +241,10 @@ class Compositor {
   };
   std::vector<SampleRect> units_;
   std::map<int, Refining> refining_;
+  // the samples of the band an adaptive frame cast (the others it filled
+  // in), for the exact frame after it; of frame castFrame_ once it finished
+  CastMask cast_;
+  std::uint64_t castFrame_ = 0;
   msg::RefinementCost refinementCost_;
   // the persistent sample array, display resolution, rows [top_, top_ + rows)
   int width_ = 0, height_ = 0, top_ = 0;

@@ -20,6 +20,11 @@ struct FrameSpec {
   // Successive refinement: the samples of this coarser spacing (0: none) are
   // already on the compositors for this view and are not cast again.
   int reuseSpacing = 0;
+  // The adaptive frame just before, of this view at this spacing, delivered
+  // its squares: the samples it cast are on the compositors and not cast
+  // again (the master hands out each unit's CastMask; it clears this where it
+  // has not every one).
+  std::uint8_t reuseCast = 0;
   // Partial updating: only the samples of this phase (of 1, 2 or 4) are renewed.
   int partialPhases = 1, partialPhase = 0;
   std::string filter = "bilinear";  // the resampler's kernel
@@ -57,7 +62,7 @@ struct FrameSpec {
     a(o.mode, o.width, o.height, o.tf.colors, o.tf.opacity, o.isos, o.lights, o.material, o.background,
       o.stepVoxels, o.opacityUnitDistance, o.precomputedNormals, o.emptySpaceSkipping,
       o.earlyTermination, o.terminationOpacity, o.simd, o.simdLanes, o.threads, o.geometry);
-    a(spacing, reuseSpacing, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, surfaceCodes,
+    a(spacing, reuseSpacing, reuseCast, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, surfaceCodes,
       balance, bypass);
   }
 };

@@ -28,7 +28,11 @@ class Master {
           handOut(e.from, d.slab);
           break;
         }
-        case msg::Type::RefinementCost: record(msg::open<msg::RefinementCost>(e)); break;
+        case msg::Type::RefinementCost: {
+          auto r = msg::open<msg::RefinementCost>(e);
+          record(r);
+          break;
+        }
         case msg::Type::Shutdown:
           for (int n = 2; n < map_.count(); ++n) msg::post(t_, NodeMap::kMaster, n, msg::Shutdown{});
           return;
@@ -38,9 +42,20 @@ class Master {
   }
 
  private:
-  void begin(const FrameSpec& spec) {
+  void begin(FrameSpec spec) {
+    const std::vector<SampleRect> rects = workUnits(spec);
+    const int units = int(rects.size());
+    // what the frame before cast: only if it is this frame's grid, and every square's mask came in
+    castBefore_.clear();
+    if (spec.reuseCast && castFrame_ + 1 == spec.frame && cast_.size() == rects.size() &&
+        std::equal(rects.begin(), rects.end(), cast_.begin(), [](const SampleRect& r, const CastMask& m) {
+          return m.rect == r && m.whole();
+        }))
+      castBefore_ = std::move(cast_);
+    else
+      spec.reuseCast = 0;  // every sample cast, but for a coarser level's (reuseSpacing)
+    cast_.assign(spec.deliversSquares(map_.slabs) ? rects.size() : 0, CastMask{});
     spec_ = spec;
-    int units = int(workUnits(spec).size());
     // costs carry over from the previous frame while the units stay the same
     if (int(lastCost_.size()) != units) lastCost_.assign(units, 0.0);
     std::vector<int> order(units);
@@ -75,7 +90,9 @@ class Master {
   }
 
   void handOut(int node, int slab) {
-    msg::WorkAssign a{spec_.frame, takeAssignment(slab)};
+    msg::WorkAssign a{spec_.frame, takeAssignment(slab), {}};
+    if (spec_.reuseCast)
+      for (int unit : a.units) a.castBefore.push_back(castBefore_.at(std::size_t(unit)));
     auto& handed = stats_.handedOut[std::size_t(slab)];
     handed.insert(handed.end(), a.units.begin(), a.units.end());
     if (!a.units.empty() && !spec_.bypassed(Stage::Master)) ++stats_.casters.at(map_.casterIndex(node)).assignments;
@@ -109,9 +126,17 @@ class Master {
     return units;
   }
 
-  void record(int node, const msg::WorkDone& d) {
+  void record(int node, msg::WorkDone& d) {
     if (d.frame != spec_.frame || d.costs.size() != d.units.size()) return;
+    keepCast(d.units, d.cast);
     for (std::size_t i = 0; i < d.units.size(); ++i) record(node, d.slab, d.units[i], d.costs[i]);
+  }
+  // the samples each of `units` cast, for the frame after (a unit's mask
+  // comes once: from its caster, or with slabs from its refiner)
+  void keepCast(const std::vector<std::int32_t>& units, std::vector<CastMask>& cast) {
+    if (cast.size() != units.size()) return;
+    for (std::size_t i = 0; i < units.size(); ++i)
+      if (std::size_t(units[i]) < cast_.size()) cast_[std::size_t(units[i])] = std::move(cast[i]);
   }
 
   void record(int node, int slab, int unit, const msg::CastCost& cost) {
@@ -127,8 +152,9 @@ class Master {
     if (--outstanding_ == 0 && refinementReports_ == 0) finish();
   }
 
-  void record(const msg::RefinementCost& r) {
+  void record(msg::RefinementCost& r) {
     if (r.frame != spec_.frame) return;
+    keepCast(r.units, r.cast);
     if (!spec_.bypassed(Stage::Master)) {
       for (std::size_t c = 0; c < r.casters.size() && c < stats_.casters.size(); ++c) {
         const msg::CastCost& k = r.casters[c];
@@ -144,6 +170,7 @@ class Master {
 
   void finish() {
     lastCost_ = stats_.unitCost;  // 0th-order prediction of the next frame's costs
+    castFrame_ = spec_.frame;
     msg::post(t_, NodeMap::kMaster, NodeMap::kFrontEnd, stats_);
   }
 
@@ -153,6 +180,10 @@ class Master {
   std::vector<std::deque<int>> queues_;  // per slab
   std::vector<double> queuedCost_;       // per slab: the last frame's cost of the units still queued
   std::vector<double> lastCost_;
+  // adaptive frames: what each square cast (of frame castFrame_ once it is
+  // finished), and in the frame after, what the frame before cast
+  std::vector<CastMask> cast_, castBefore_;
+  std::uint64_t castFrame_ = 0;
   int outstanding_ = 0;
   int refinementReports_ = 0;
   msg::FrameStats stats_;

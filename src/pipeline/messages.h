@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "pipeline/cast_mask.h"
 #include "pipeline/frame_spec.h"
 #include "pipeline/work_units.h"
 #include "pipeline/wire.h"
@@ -34,12 +35,13 @@ struct FrameBegin {
 };
 
 // master -> caster: cast these units, in this order (none: no more work in
-// this frame)
+// this frame); with FrameSpec::reuseCast, what the frame before cast of each
 struct WorkAssign {
   static constexpr Type kType = Type::WorkAssign;
   std::uint64_t frame = 0;
   std::vector<std::int32_t> units;
-  template <class A> void fields(A& a) { a(frame, units); }
+  std::vector<CastMask> castBefore;  // per unit, or none
+  template <class A> void fields(A& a) { a(frame, units, castBefore); }
 };
 
 // caster -> compositor: the ray segments of one slab for the samples this
@@ -66,14 +68,16 @@ struct CastCost {
   template <class A> void fields(A& a) { a(seconds, rays, samples, skipped, early); }
 };
 // caster -> master: the units of an assignment are done, each at its cost
-// (and the caster wants more)
+// (and the caster wants more); squares it sampled adaptively on its own (one
+// slab), with the samples it cast
 struct WorkDone {
   static constexpr Type kType = Type::WorkDone;
   std::uint64_t frame = 0;
   int slab = 0;
   std::vector<std::int32_t> units;
   std::vector<CastCost> costs;  // per unit
-  template <class A> void fields(A& a) { a(frame, slab, units, costs); }
+  std::vector<CastMask> cast;   // per unit, or none
+  template <class A> void fields(A& a) { a(frame, slab, units, costs, cast); }
 };
 // caster -> refiner: one slab's segments for the positions of one round
 struct SquareRound {
@@ -103,16 +107,20 @@ struct RefinedPart {
   std::vector<SampleRect> rects;
   std::vector<glm::vec4> rgba;
   std::vector<float> depth;
-  template <class A> void fields(A& a) { a(frame, rects, rgba, depth); }
+  std::vector<std::uint8_t> cast;  // 1 where the sample was cast, 0 where filled in
+  template <class A> void fields(A& a) { a(frame, rects, rgba, depth, cast); }
 };
 // compositor -> master, once its band is done: what the rounds after the
-// first cost (the first is in the casters' WorkDone), per caster and unit
+// first cost (the first is in the casters' WorkDone), per caster and unit,
+// and the samples cast of each square it refined
 struct RefinementCost {
   static constexpr Type kType = Type::RefinementCost;
   std::uint64_t frame = 0;
   std::vector<CastCost> casters;
   std::vector<double> unitSeconds;
-  template <class A> void fields(A& a) { a(frame, casters, unitSeconds); }
+  std::vector<std::int32_t> units;  // the squares it refined
+  std::vector<CastMask> cast;       // per square of `units`
+  template <class A> void fields(A& a) { a(frame, casters, unitSeconds, units, cast); }
 };
 
 // compositor -> resampler: the finished samples of one band

@@ -176,8 +176,10 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   spec.threshold = request.threshold;
   spec.adaptiveFrom = request.adaptiveFrom;
   spec.surfaceCodes = request.surfaceCodes;
-  if (spec.adaptive) spec.reuseSpacing = 0, spec.partialPhases = 1, spec.partialPhase = 0;
-  spec.balance = spec.adaptive ? Balance::Squares : impl_->shape.balance;  // adaptive sampling needs squares
+  spec.reuseCast = request.reuseAdaptive;
+  if (spec.adaptive) spec.reuseSpacing = 0, spec.reuseCast = 0, spec.partialPhases = 1, spec.partialPhase = 0;
+  // adaptive sampling needs squares, and so does reusing what it cast (its masks are the squares')
+  spec.balance = spec.adaptive || spec.reuseCast ? Balance::Squares : impl_->shape.balance;
   spec.bypass = impl_->shape.bypass;
   msg::post(*impl_->transport, NodeMap::kFrontEnd, NodeMap::kMaster, msg::RenderRequest{spec});
 
@@ -199,7 +201,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
       // new data is on its way to the casters, ahead of this request: start
       // the frame over with every sample cast anew
       spec.frame = impl_->nextFrame++;
-      spec.reuseSpacing = 0, spec.partialPhases = 1, spec.partialPhase = 0;
+      spec.reuseSpacing = 0, spec.reuseCast = 0, spec.partialPhases = 1, spec.partialPhase = 0;
       haveImage = haveStats = false;
       result = FrameResult{};
       result.request = request;

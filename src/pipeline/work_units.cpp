@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "pipeline/cast_mask.h"
+
 namespace vol2 {
 
 SampleGrid SampleGrid::of(const FrameSpec& spec) {
@@ -29,17 +31,18 @@ static bool castsEverySample(const FrameSpec& spec) {
   return spec.reuseSpacing <= std::max(1, spec.spacing) && spec.partialPhases != 2 && spec.partialPhases != 4;
 }
 
-int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot) {
+int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot, const CastMask* castBefore) {
   const int n = rect.empty() ? 0 : rect.count();
   slot.resize(std::size_t(n));
-  if (castsEverySample(spec)) {  // a full frame: in order, without asking for each of its 262144 samples
+  if (!castBefore && castsEverySample(spec)) {  // a full frame: in order, without asking for each of its 262144 samples
     std::iota(slot.begin(), slot.end(), 0);
     return n;
   }
   int casts = 0;
   auto k = slot.begin();
   for (int y = rect.y0; y < rect.y1; ++y)
-    for (int x = rect.x0; x < rect.x1; ++x) *k++ = castsSample(spec, x, y) ? casts++ : -1;
+    for (int x = rect.x0; x < rect.x1; ++x)
+      *k++ = castsSample(spec, x, y) && !(castBefore && castBefore->has(x, y)) ? casts++ : -1;
   return casts;
 }
 

@@ -11,6 +11,8 @@
 
 namespace vol2 {
 
+struct CastMask;
+
 // Samples sit on pixel centres every `spacing` pixels: sample (i, j) is the
 // ray through pixel (i*spacing, j*spacing), so the grids of coarser levels
 // are subsets of the finer ones.
@@ -29,6 +31,7 @@ struct SampleRect {
   // non-empty and wholly inside o
   bool inside(const SampleRect& o) const { return !empty() && x0 >= o.x0 && y0 >= o.y0 && x1 <= o.x1 && y1 <= o.y1; }
   SampleRect intersect(const SampleRect& o) const;
+  bool operator==(const SampleRect&) const = default;
   template <class A> void fields(A& a) { a(x0, y0, x1, y1); }
 };
 
@@ -41,11 +44,13 @@ std::vector<SampleRect> workUnits(const FrameSpec& spec);
 // row-major order: slot[k] for the k-th position of the rect (row by row) is
 // its index among the cast ones, or -1; returns how many are cast. A frame
 // casts a sample unless a coarser level of the same view already did
-// (successive refinement), and with partial updating only if it belongs to
-// this frame's phase of a regular grid — sample coordinates mod 2 against
-// the frame's phase, so every sample is renewed once in 2 or 4 frames with no
-// bookkeeping (paper §6.3).
-int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot);
+// (successive refinement) or, with `castBefore` (FrameSpec::reuseCast, a
+// mask over rect), the adaptive frame before did; and with partial updating
+// only if it belongs to this frame's phase of a regular grid — sample
+// coordinates mod 2 against the frame's phase, so every sample is renewed
+// once in 2 or 4 frames with no bookkeeping (paper §6.3).
+int castSlots(const FrameSpec& spec, const SampleRect& rect, std::vector<int>& slot,
+              const CastMask* castBefore = nullptr);
 // The sample rows of compositor `band` of `bands`: the samples whose pixel
 // row lies in the band's horizontal strip of the image (fixed in pixels, so
 // that a compositor keeps its part of the image from one level to the next).

@@ -66,10 +66,12 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
       state_ = afterFinest();
       return next();
     case State::Completing:
-      // the adaptive frame before cast its squares' first lattice whole: on
-      // the compositors, not cast again
+      // what the adaptive frame before cast (its squares' first lattice
+      // whole, and where they were refined) is on the compositors, not cast
+      // again: this frame casts what it filled in
       step.request.spacing = settings_.finest;
       step.request.adaptive = "off";
+      step.request.reuseAdaptive = true;
       step.request.reuseSpacing = adaptiveStart(settings_.finest, settings_.coarsest);
       state_ = settings_.rockFrames > 0 ? State::Rocking : State::Done;
       break;
