@@ -148,9 +148,10 @@ void RenderField::buildNormals() {
 }
 
 // Central differences, one-sided at the faces of what is stored, a row at a
-// time: the neighbours' addresses in y and z worked out once per row, the
-// row's gradients gathered in x order and encoded in vector lanes where the
-// CPU has them (simd.h's NormalFn: the codes normal_code::encode gives).
+// time: the row and its four neighbours in y and z copied out of the bricks
+// as floats (the row's y neighbours carried from one row to the next), the
+// differences taken along them in x order and encoded in vector lanes where
+// the CPU has them (simd.h's NormalFn: the codes normal_code::encode gives).
 // This pass is most of the time a volume takes to load.
 template <class T>
 void RenderField::buildNormals(const std::vector<T>& codes) {
@@ -160,26 +161,39 @@ void RenderField::buildNormals(const std::vector<T>& codes) {
   const simd::Kernels* kernels = simd::kernels();
   const simd::NormalFn encodeRow = kernels ? kernels->normals : nullptr;
   const int n = l.x - f.x + 1, padded = simd::wholeGroups(n);  // as NormalFn takes them
+  // 1 / the voxels a difference spans (2, or 1 at a face): a product, the
+  // quotient's exact value (a power of two), but no division
+  auto across = [](int a, int b) { return b - a == 2 ? 0.5f : 1.0f; };
   parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
     const std::size_t slots = std::size_t(padded);
     std::vector<float> gx(slots, 0.0f), gy = gx, gz = gx;
     std::vector<int> code(slots);
     const int z = f.z + dz, z0 = std::max(z - 1, f.z), z1 = std::min(z + 1, l.z);
+    // row y's codes as floats, in x order
+    auto load = [&](int y, int at, std::vector<float>& out) {
+      out.resize(std::size_t(n));
+      L.forEachRun(std::size_t(L.offY[y]) + L.offZ[at], [&](int x, std::size_t a, int count) {
+        for (int k = 0; k < count; ++k) out[std::size_t(x - f.x + k)] = float(codes[a + k]);
+      });
+    };
+    std::vector<float> below, here, above, front, back;
+    load(f.y, z, here);
+    load(std::min(f.y + 1, l.y), z, above);
+    below = here;
     for (int y = f.y; y <= l.y; ++y) {
-      const int y0 = std::max(y - 1, f.y), y1 = std::min(y + 1, l.y);
-      const std::size_t row = std::size_t(L.offY[y]) + L.offZ[z];
-      const std::size_t below = std::size_t(L.offY[y0]) + L.offZ[z], above = std::size_t(L.offY[y1]) + L.offZ[z];
-      const std::size_t front = std::size_t(L.offY[y]) + L.offZ[z0], back = std::size_t(L.offY[y]) + L.offZ[z1];
-      auto at = [&](std::size_t a) { return float(codes[a]); };
-      // 1 / the voxels a difference spans (2, or 1 at a face): a product,
-      // the quotient's exact value (a power of two), but no division
-      auto across = [](int a, int b) { return b - a == 2 ? 0.5f : 1.0f; };
-      for (int x = f.x; x <= l.x; ++x) {
-        const int x0 = std::max(x - 1, f.x), x1 = std::min(x + 1, l.x);
-        const std::size_t ox = L.offX[x], i = std::size_t(x - f.x);
-        gx[i] = (at(L.offX[x1] + row) - at(L.offX[x0] + row)) * across(x0, x1);
-        gy[i] = (at(ox + above) - at(ox + below)) * across(y0, y1);
-        gz[i] = (at(ox + back) - at(ox + front)) * across(z0, z1);
+      if (y > f.y) {  // on one row: the rows around it move up with it
+        std::swap(below, here), std::swap(here, above);
+        load(std::min(y + 1, l.y), z, above);
+      }
+      load(y, z0, front);
+      load(y, z1, back);
+      const float ay = across(std::max(y - 1, f.y), std::min(y + 1, l.y)), az = across(z0, z1);
+      gx[0] = (here[std::size_t(std::min(1, n - 1))] - here[0]) * 1.0f;  // one-sided at the faces
+      for (int i = 1; i + 1 < n; ++i) gx[std::size_t(i)] = (here[std::size_t(i + 1)] - here[std::size_t(i - 1)]) * 0.5f;
+      if (n > 1) gx[std::size_t(n - 1)] = (here[std::size_t(n - 1)] - here[std::size_t(n - 2)]) * 1.0f;
+      for (std::size_t i = 0; i < std::size_t(n); ++i) {
+        gy[i] = (above[i] - below[i]) * ay;
+        gz[i] = (back[i] - front[i]) * az;
       }
       if (encodeRow) {
         encodeRow(glm::value_ptr(toWorld), gx.data(), gy.data(), gz.data(), padded, code.data());
@@ -190,7 +204,9 @@ void RenderField::buildNormals(const std::vector<T>& codes) {
           code[i] = g == glm::vec3(0) ? normal_code::kZero : normal_code::encode(-(toWorld * g));
         }
       }
-      for (int x = f.x; x <= l.x; ++x) normals_[L.offX[x] + row] = std::uint16_t(code[std::size_t(x - f.x)]);
+      L.forEachRun(std::size_t(L.offY[y]) + L.offZ[z], [&](int x, std::size_t a, int count) {
+        for (int k = 0; k < count; ++k) normals_[a + k] = std::uint16_t(code[std::size_t(x - f.x + k)]);
+      });
     }
   });
 }

@@ -2,6 +2,7 @@
 // The renderer's own form of a volume, built once: values quantized to 8 or 16
 // bit codes in a bricked layout, a quantized normal per voxel, and a macrocell
 // grid of per-cell min/max codes for empty-space skipping.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <variant>
@@ -44,6 +45,17 @@ struct BrickLayout {
   // The slot after voxel x of a row that is not x+1's own: the apron of
   // x's brick, or the padding after the row's last voxel (x == last.x).
   bool apronAfter(int x) const { return x == last.x || (x - first.x) % kBrick == kBrick - 1; }
+  // The stored voxels of a row (row: offY[y] + offZ[z]) as runs of
+  // consecutive addresses, a brick's part of the row each: run(x, address,
+  // n) for voxels x .. x+n-1 at address .. address+n-1.
+  template <class Run>
+  void forEachRun(std::size_t row, Run&& run) const {
+    for (int x = first.x; x <= last.x;) {
+      const int n = std::min(kBrick - (x - first.x) % kBrick, last.x - x + 1);
+      run(x, offX[std::size_t(x)] + row, n);
+      x += n;
+    }
+  }
 };
 
 // The macrocell grid: cells of kCell^3 voxels; a cell's min/max covers every
