@@ -127,6 +127,83 @@ TEST(Geometry, TranslucentTriangleInDvrMatchesTheReference) {
   EXPECT_LT(psnr(Renderer(v).render(cam, bare), want), psnr(got, want) - 10);
 }
 
+// A translucent sphere of small triangles (each ray meets two, front and
+// back), a large triangle across the image and one reaching behind the eye,
+// over an empty volume: each pixel is the brute-force composite of every
+// triangle its ray meets (the reference integrator tests them all), though a
+// ray tests only the triangles of its screen tile and those tested
+// everywhere. Only pixels whose ray grazes an edge may differ.
+TriangleMesh uvSphere(glm::vec3 centre, float radius, int around, int down, glm::vec3 colour, float opacity) {
+  TriangleMesh m;
+  m.name = "sphere";
+  for (int j = 0; j <= down; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double th = M_PI * j / down, ph = 2 * M_PI * i / around;
+      m.vertices.push_back(centre + radius * glm::vec3(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
+                                                       std::cos(th)));
+    }
+  for (int j = 0; j < down; ++j)
+    for (int i = 0; i < around; ++i) {
+      const unsigned a = unsigned(j * around + i), b = unsigned(j * around + (i + 1) % around);
+      if (j > 0) m.triangles.push_back({a, b, b + unsigned(around)});  // the poles' rows are points
+      if (j + 1 < down) m.triangles.push_back({a, b + unsigned(around), a + unsigned(around)});
+    }
+  m.color = colour, m.opacity = opacity;
+  return m;
+}
+
+TEST(Geometry, EachRayMeetsTheTrianglesABruteForceTestFinds) {
+  Volume v = Volume::allocate({40, 40, 40}, VoxelType::UInt8);  // zeros: only the triangles show
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = 150, o.height = 130;
+  o.tf = TransferFunction::preset("default", 0, 255);
+  const Camera cam = Camera::fit(v, 30, 20);
+  const glm::vec3 eye(cam.position), behind = eye + 30.0f * glm::vec3(glm::normalize(cam.position - cam.focalPoint));
+  o.geometry.meshes = {uvSphere({0, 0, 0}, 14, 48, 32, {0.2f, 0.8f, 1.0f}, 0.5f),
+                       oneTriangle({-60, -50, -6}, {55, -40, 4}, {0, 60, 0}, {1, 0.3f, 0.2f}, 0.3f),
+                       oneTriangle(behind, {10, -30, 10}, {-20, 25, -5}, {0.9f, 0.9f, 0.1f}, 0.4f)};
+  ASSERT_GT(o.geometry.meshes[0].triangles.size(), 2900u);
+  const Image want = ref::render(v, cam, o);
+  RenderOptions bare = o;
+  bare.geometry = {};
+  for (int slabs : {1, 2}) {
+    Pipeline p(v, {2, 2, slabs, Balance::Squares});
+    const Image got = slabs == 1 ? Renderer(v).render(cam, o) : p.render(cam, o).image;
+    int off = 0;
+    for (std::size_t i = 0; i < got.rgba.size(); ++i)
+      off += glm::length(got.rgba[i] - want.rgba[i]) > 2.0f / 255;
+    EXPECT_LE(off, int(got.rgba.size()) / 500) << slabs << " slabs: pixels unlike the brute-force composite";
+  }
+  EXPECT_LT(psnr(Renderer(v).render(cam, bare), want), 20) << "the triangles matter";
+}
+
+// The pipeline sends a mesh to the casters when it changes, not with every
+// frame: frames with a mesh, the same again (fewer bytes by at least the
+// mesh), another, none, and the second again each give the renderer's image
+// of their own meshes.
+TEST(Geometry, MeshesTravelOnlyWhenTheyChange) {
+  Volume v = test::gaussianBlob(32, VoxelType::UInt8, 7.0, 1.0);
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = o.height = 64;
+  o.tf = TransferFunction::preset("default", 0, 255);
+  const Camera cam = Camera::fit(v, 30, 20);
+  const TriangleMesh a = uvSphere({0, 0, 0}, 9, 40, 30, {1, 0.2f, 0.2f}, 0.5f);
+  const TriangleMesh b = uvSphere({4, -3, 2}, 6, 40, 30, {0.2f, 1, 0.2f}, 0.7f);
+  const std::size_t meshBytes = a.triangles.size() * sizeof(glm::uvec3) + a.vertices.size() * sizeof(glm::vec3);
+  Pipeline p(v, {2, 2, 2, Balance::Squares});
+  std::vector<std::size_t> bytes;
+  for (const std::vector<TriangleMesh>& meshes : std::vector<std::vector<TriangleMesh>>{{a}, {a}, {b}, {}, {b}}) {
+    o.geometry.meshes = meshes;
+    FrameResult f = p.render(cam, o);
+    EXPECT_LE(ref::maxChannelDifference(f.image, Renderer(v).render(cam, o)), 1.0 / 255) << bytes.size();
+    bytes.push_back(f.stats.bytesSent);
+  }
+  EXPECT_LE(bytes[1] + meshBytes, bytes[0]) << "the same mesh again is not sent again";
+  EXPECT_LE(bytes[4] + meshBytes / 2, bytes[2]) << "nor is the one the casters kept through a frame without";
+}
+
 // The cut plane drawn in place, opaque, over a transparent volume: each
 // pixel's grey is the volume's trilinear value (from the voxels, here) at
 // the point where that pixel's ray meets the plane, through the grey map.

@@ -199,7 +199,7 @@ std::uint64_t adaptivelyCast(const Volume& v, const Camera& cam, const RenderOpt
         const double px = x0 + x + 0.5, py = y0 + y + 0.5;
         RaySegment r;
         RenderStats stats;
-        frame.castMany(&px, &py, 1, &r, stats, {});
+        frame.castMany(&px, &py, 1, &r, stats);
         return sampleOf(r);
       });
       for (int y = 0; y < kSide && y0 + y < o.height; ++y)

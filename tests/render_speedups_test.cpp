@@ -391,7 +391,7 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
             std::vector<double> x(count), y(count);
             std::vector<RaySegment> together(count);
             for (int i = 0; i < n; ++i) x[i] = anywhere(random), y[i] = anywhere(random);
-            frame.castMany(x.data(), y.data(), n, together.data(), stats, {});
+            frame.castMany(x.data(), y.data(), n, together.data(), stats);
             for (int i = 0; i < n; ++i, ++checked) differing += !sameSegment(together[i], frame.cast(x[i], y[i], stats));
           }
           EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " of " << checked;

@@ -26,6 +26,14 @@ struct PixelRays {
     double v = cy + (1.0 - 2.0 * y / height) * halfH;
     return {eye, glm::normalize(forward + u * right + v * up)};
   }
+  // The image point (x, y) whose ray passes through `world`, and z, its
+  // distance along the view direction (not positive: at or behind the eye).
+  glm::dvec3 project(const glm::dvec3& world) const {
+    const glm::dvec3 d = world - eye;
+    const double z = glm::dot(d, forward);
+    const double u = glm::dot(d, right) / z, v = glm::dot(d, up) / z;
+    return {((u - cx) / halfW + 1.0) * 0.5 * width, (1.0 - (v - cy) / halfH) * 0.5 * height, z};
+  }
 };
 
 struct Camera {

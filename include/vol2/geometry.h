@@ -28,6 +28,7 @@ struct TriangleMesh {
   float opacity = 1;                  // 1: opaque
 
   template <class A> void fields(A& a) { a(name, vertices, triangles, color, opacity); }
+  bool operator==(const TriangleMesh&) const = default;
 };
 
 struct LineSet {

@@ -110,19 +110,14 @@ class Frame {
   Frame(std::shared_ptr<const PreparedFrame> p);
   ~Frame();
   // Cast the ray through image point (x, y) (pixels, as Camera::ray) across
-  // the renderer's slab (the whole volume unless it was given one).
+  // the renderer's slab (the whole volume unless it was given one), with the
+  // geometry it hits (it tests the triangles whose screen box holds the point).
   RaySegment cast(double x, double y, RenderStats& stats) const;
-  // With triangles: those whose screen box meets the pixel rectangle
-  // [x0, x1) x [y0, y1) (few, for a work unit), and a ray through that
-  // rectangle that tests only them (paper §5: per screen region).
-  std::vector<std::uint32_t> trianglesIn(double x0, double y0, double x1, double y1) const;
-  RaySegment cast(double x, double y, RenderStats& stats, const std::vector<std::uint32_t>& triangles) const;
   // The rays through image points (x[i], y[i]), i < n, into out[i]: the
   // segments cast() gives one by one. Where the mode has packet kernels,
   // points that follow each other are cast together, one ray per vector
   // lane: neighbouring points (blocks of 4x4 pixels) are quickest.
-  void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
-                const std::vector<std::uint32_t>& triangles) const;
+  void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats) const;
   const RenderOptions& options() const;
   const Camera& camera() const;
   Compositing compositing() const;  // of this frame's mode

@@ -71,15 +71,7 @@ PixelRays Camera::rays(int width, int height) const {
   return r;
 }
 
-glm::dvec3 Camera::project(const glm::dvec3& p, int width, int height) const {
-  PixelRays w = rays(width, height);
-  glm::dvec3 d = p - position;
-  double z = glm::dot(d, w.forward);
-  double u = glm::dot(d, w.right) / z, v = glm::dot(d, w.up) / z;
-  double x = ((u - w.cx) / w.halfW + 1.0) * 0.5 * width;
-  double y = (1.0 - (v - w.cy) / w.halfH) * 0.5 * height;
-  return {x, y, z};
-}
+glm::dvec3 Camera::project(const glm::dvec3& p, int width, int height) const { return rays(width, height).project(p); }
 
 std::string Camera::toJson() const {
   nlohmann::json j;

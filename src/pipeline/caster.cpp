@@ -68,12 +68,20 @@ class Caster {
     spec_.frame = 0;  // what is still queued of the frame in progress is stale: dropped
   }
 
-  void begin(const FrameSpec& spec) {
+  void begin(FrameSpec spec) {
+    // the meshes of this frame: those it brings, or those kept from the first frame of its generation
+    std::vector<TriangleMesh>& meshes = spec.options.geometry.meshes;
+    if (!meshes.empty()) meshes_ = std::move(meshes), meshGeneration_ = spec.meshGeneration;
+    else if (spec.meshGeneration != meshGeneration_ && spec.meshGeneration != 0)
+      throw std::runtime_error("a frame's meshes never came");
     spec_ = spec;
     units_ = workUnits(spec);
     grid_ = SampleGrid::of(spec);
     frame_.reset();
-    if (!spec.bypassed(Stage::Casters)) frame_.emplace(renderer_->prepare(spec.camera, spec.options));
+    if (!spec.bypassed(Stage::Casters)) {
+      if (spec.meshGeneration != 0) spec.options.geometry.meshes = meshes_;
+      frame_.emplace(renderer_->prepare(spec.camera, spec.options));
+    }
     // what an abandoned frame left unsent is dropped with it
     segments_ = BandMail(map_, msg::Segments{spec.frame, slab_, {}, {}});
     squares_ = BandMail(map_, msg::RefinedPart{spec.frame, {}, {}, {}, {}});
@@ -108,7 +116,6 @@ class Caster {
   void cast(int unit, const CastMask* castBefore, msg::WorkDone& done) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
-    enterUnit(rect);
     RenderStats stats;
     std::uint64_t rays = 0;
     if (spec_.deliversSquares(map_.slabs)) {
@@ -156,7 +163,7 @@ class Caster {
         part.x0, part.y0, part.x1, part.y1, grid_.spacing,
         [&](int x, int y) { return std::ptrdiff_t(slot[std::size_t(y - part.y0) * width + (x - part.x0)]); },
         [&](const double* px, const double* py, int n, RaySegment* segments) {
-          frame_->castMany(px, py, n, segments, stats, unitTriangles_);
+          frame_->castMany(px, py, n, segments, stats);
         },
         [&](std::ptrdiff_t to, const RaySegment& segment) { out[first + std::size_t(to)] = segment; });
     return std::size_t(count);
@@ -188,7 +195,7 @@ class Caster {
     for (int i = 0; i < n; ++i)
       x[i] = (rect.x0 + positions[i] % row) * double(s) + 0.5, y[i] = (rect.y0 + positions[i] / row) * double(s) + 0.5;
     out.resize(positions.size());
-    frame_->castMany(x.data(), y.data(), n, out.data(), stats, unitTriangles_);
+    frame_->castMany(x.data(), y.data(), n, out.data(), stats);
   }
   // The square's first round (its coarse lattice) goes to the square's
   // refiner; the master hears of it as of any unit, so that it hands out
@@ -204,7 +211,6 @@ class Caster {
   msg::CastCost castRound(int refiner, int unit, int round, const std::vector<int>& positions) {
     auto t0 = Clock::now();
     const SampleRect& rect = units_.at(unit);
-    enterUnit(rect);
     RenderStats stats;
     msg::SquareRound out{spec_.frame, unit, slab_, round, {}, {}};
     castPositions(rect, positions, stats, out.segments);
@@ -214,14 +220,6 @@ class Caster {
     const msg::CastCost cost = out.cost;
     msg::post(t_, node_, refiner, std::move(out));
     return cost;
-  }
-
-  // The triangles that rays of a unit can hit (paper §5: each caster tests
-  // triangles' screen boxes against its screen region), found once per unit.
-  void enterUnit(const SampleRect& rect) {
-    if (!frame_) return;
-    const double s = grid_.spacing;  // adaptive squares also cast their far edge: one more sample
-    unitTriangles_ = frame_->trianglesIn(rect.x0 * s, rect.y0 * s, (rect.x1 + 1) * s, (rect.y1 + 1) * s);
   }
 
   Transport& t_;
@@ -234,10 +232,11 @@ class Caster {
   std::vector<SampleRect> units_;
   SampleGrid grid_;
   std::optional<Frame> frame_;
+  std::vector<TriangleMesh> meshes_;  // of generation meshGeneration_
+  std::uint64_t meshGeneration_ = 0;
   static constexpr std::size_t kMailSamples = 16384;  // 512 KB of segments: four full-resolution squares
   BandMail<msg::Segments> segments_;  // what this frame's units gave each band, not sent yet
   BandMail<msg::RefinedPart> squares_;
-  std::vector<std::uint32_t> unitTriangles_;
 };
 
 }  // namespace

@@ -36,6 +36,10 @@ struct FrameSpec {
   std::uint8_t surfaceCodes = 1;  // isosurfaces: compare the surface sequence codes
   Balance balance = Balance::Squares;
   std::uint8_t bypass = 0;  // Stage bits
+  // The meshes (options.geometry.meshes) travel only with the first frame
+  // of each generation, when they change; a later frame of it has none and
+  // the casters use those they kept. 0: no meshes.
+  std::uint64_t meshGeneration = 0;
 
   bool bypassed(Stage s) const { return (bypass & std::uint8_t(s)) != 0; }
   // Adaptive sampling with several slabs: each square is refined by a
@@ -63,7 +67,7 @@ struct FrameSpec {
       o.stepVoxels, o.opacityUnitDistance, o.precomputedNormals, o.emptySpaceSkipping,
       o.earlyTermination, o.terminationOpacity, o.simd, o.simdLanes, o.threads, o.geometry);
     a(spacing, reuseSpacing, reuseCast, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, surfaceCodes,
-      balance, bypass);
+      balance, bypass, meshGeneration);
   }
 };
 

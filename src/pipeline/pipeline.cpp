@@ -33,6 +33,22 @@ struct Pipeline::Impl {
   std::unique_ptr<Transport> transport;
   std::unique_ptr<NodeHost> nodes;
   std::uint64_t nextFrame = 1;
+  std::vector<TriangleMesh> sentMeshes;  // of generation meshGeneration
+  std::uint64_t meshGeneration = 0;
+
+  // The meshes go out when they differ from those the casters have (a
+  // large mesh costs the messages of every frame, and every node's decoding)
+  void sendMeshesOnce(FrameSpec& spec) {
+    std::vector<TriangleMesh>& meshes = spec.options.geometry.meshes;
+    if (meshes.empty()) return;
+    if (meshGeneration == 0 || meshes != sentMeshes) {
+      sentMeshes = meshes;
+      spec.meshGeneration = ++meshGeneration;
+      return;
+    }
+    spec.meshGeneration = meshGeneration;
+    meshes.clear();
+  }
 
   Impl(const Volume& v, PipelineShape s) : shape(normalized(v, s)), map(mapOf(shape)) {
     keepLargeBuffersMapped();
@@ -181,6 +197,7 @@ FrameResult Pipeline::render(const Camera& camera, const RenderOptions& options,
   // adaptive sampling needs squares, and so does reusing what it cast (its masks are the squares')
   spec.balance = spec.adaptive || spec.reuseCast ? Balance::Squares : impl_->shape.balance;
   spec.bypass = impl_->shape.bypass;
+  impl_->sendMeshesOnce(spec);
   msg::post(*impl_->transport, NodeMap::kFrontEnd, NodeMap::kMaster, msg::RenderRequest{spec});
 
   FrameResult result;

@@ -16,16 +16,17 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // The first sample behind a hit at t: samples at exactly t lie in front.
 int sampleBehind(double t, const RayWalk& w) { return w.sampleAtOrAfter(std::nextafter(t, INFINITY)); }
 
-glm::vec4 screenBox(const Camera& cam, int width, int height, const glm::vec3 (&v)[3]) {
+glm::vec4 screenBox(const PixelRays& view, const glm::vec3 (&v)[3]) {
   glm::vec4 box(kInf, kInf, -kInf, -kInf);
   for (const glm::vec3& p : v) {
-    glm::dvec3 s = cam.project(glm::dvec3(p), width, height);
+    glm::dvec3 s = view.project(glm::dvec3(p));
     // a vertex at or behind the eye: the triangle may cover any pixel
     if (!(s.z > 1e-9)) return glm::vec4(-kInf, -kInf, kInf, kInf);
     box = glm::vec4(std::min(box.x, float(s.x)), std::min(box.y, float(s.y)), std::max(box.z, float(s.x)),
                     std::max(box.w, float(s.y)));
   }
-  return box + glm::vec4(-1, -1, 1, 1);  // rays at pixel centres, rounding
+  // rays through the points of the box only: a margin for rounding
+  return box + glm::vec4(-0.125f, -0.125f, 0.125f, 0.125f);
 }
 
 // Bilinear value and gradient (per unit of plane coordinates) of a grid.
@@ -46,7 +47,11 @@ bool sampleGrid(const PlaneContours& c, glm::vec2 at, float& value, glm::vec2& g
 }  // namespace
 
 FrameGeometry::FrameGeometry(const PreparedFrame& f) : f_(f), cut_(f.options.geometry.cut) {
+  std::size_t count = 0;
+  for (const TriangleMesh& m : f.options.geometry.meshes) count += m.triangles.size();
+  triangles_.reserve(count);
   for (const TriangleMesh& m : f.options.geometry.meshes) addMesh(m);
+  binTriangles(f.options.width, f.options.height);
   const double len = glm::length(cut_.normal);
   cut_.enabled = cut_.enabled && len > 0 && std::isfinite(len) && std::isfinite(glm::length(cut_.point));
   if (!cut_.enabled) return;
@@ -78,17 +83,55 @@ void FrameGeometry::addMesh(const TriangleMesh& mesh) {
     glm::vec2 light = f_.lighting.at(normal / area);
     glm::vec3 rgb = mesh.color * (m.ambient + m.diffuse * light.x) + m.specular * light.y;
     triangles_.push_back({v[0], v[1] - v[0], v[2] - v[0], glm::vec4(rgb * opacity, opacity),
-                          screenBox(f_.camera, f_.options.width, f_.options.height, v)});
+                          screenBox(f_.pixelRays, v)});
   }
 }
 
-std::vector<std::uint32_t> FrameGeometry::trianglesIn(double x0, double y0, double x1, double y1) const {
-  std::vector<std::uint32_t> out;
+// The tile of image point (x, y) (its index), or -1 outside the tiles.
+std::ptrdiff_t FrameGeometry::tileOf(double x, double y) const {
+  const double tx = std::floor((x + Tiles::kBorder) / Tiles::kTile), ty = std::floor((y + Tiles::kBorder) / Tiles::kTile);
+  if (!(tx >= 0 && ty >= 0 && tx < tiles_.columns && ty < tiles_.rows)) return -1;
+  return std::ptrdiff_t(ty) * tiles_.columns + std::ptrdiff_t(tx);
+}
+
+bool FrameGeometry::mayHit(double x, double y) const {
+  if (cut_.enabled || !tiles_.everywhere.empty()) return true;
+  const std::ptrdiff_t tile = tileOf(x, y);
+  return tile < 0 ? !triangles_.empty() : tiles_.first[std::size_t(tile)] != tiles_.first[std::size_t(tile) + 1];
+}
+
+void FrameGeometry::binTriangles(int width, int height) {
+  constexpr int kTile = Tiles::kTile, kBorder = Tiles::kBorder;
+  Tiles& t = tiles_;
+  t.columns = (width + 2 * kBorder + kTile - 1) / kTile, t.rows = (height + 2 * kBorder + kTile - 1) / kTile;
+  // the tiles [x0, x1] x [y0, y1] a box meets (none where x0 > x1 or y0 > y1)
+  auto range = [&](const glm::vec4& b, glm::ivec4& r) {
+    auto tile = [](float p, int n) {  // clamped in float first: a box may be infinite
+      return int(std::floor(std::clamp((p + float(kBorder)) / float(kTile), -1.0f, float(n))));
+    };
+    r = glm::ivec4(std::max(tile(b.x, t.columns), 0), std::max(tile(b.y, t.rows), 0),
+                   std::min(tile(b.z, t.columns), t.columns - 1), std::min(tile(b.w, t.rows), t.rows - 1));
+    return r.x <= r.z && r.y <= r.w;
+  };
+  auto wide = [](const glm::ivec4& r) { return std::int64_t(r.z - r.x + 1) * (r.w - r.y + 1) > Tiles::kWideTiles; };
+  t.first.assign(std::size_t(t.columns) * t.rows + 1, 0);
+  glm::ivec4 r;
+  for (const Triangle& tr : triangles_)
+    if (range(tr.screen, r) && !wide(r))
+      for (int y = r.y; y <= r.w; ++y)
+        for (int x = r.x; x <= r.z; ++x) ++t.first[std::size_t(y) * t.columns + x + 1];
+  for (std::size_t i = 1; i < t.first.size(); ++i) t.first[i] += t.first[i - 1];
+  t.triangles.resize(t.first.back());
+  std::vector<std::uint32_t> next(t.first.begin(), t.first.end() - 1);
   for (std::uint32_t i = 0; i < triangles_.size(); ++i) {
-    const glm::vec4& b = triangles_[i].screen;
-    if (b.x < x1 && b.z >= x0 && b.y < y1 && b.w >= y0) out.push_back(i);
+    if (!range(triangles_[i].screen, r)) continue;
+    if (wide(r)) {
+      t.everywhere.push_back(i);
+      continue;
+    }
+    for (int y = r.y; y <= r.w; ++y)
+      for (int x = r.x; x <= r.z; ++x) t.triangles[next[std::size_t(y) * t.columns + x]++] = i;
   }
-  return out;
 }
 
 bool FrameGeometry::owns(const RayWalk& w, float t) const {
@@ -112,8 +155,7 @@ void FrameGeometry::add(RayHits& hits, const GeometryHit& h) const {
   hits.hit[i] = h;
 }
 
-void FrameGeometry::collect(const Ray& ray, RayWalk& w, const std::vector<std::uint32_t>* candidates,
-                            RayHits& hits) const {
+void FrameGeometry::collect(const Ray& ray, double x, double y, RayWalk& w, RayHits& hits) const {
   hits.count = 0;
   if (cut_.enabled && cut_.clip) clipToPlane(ray, w);
   const glm::vec3 o(ray.origin), d(ray.direction);
@@ -131,10 +173,17 @@ void FrameGeometry::collect(const Ray& ray, RayWalk& w, const std::vector<std::u
     float t = glm::dot(tr.e2, q) * inv;
     if (t > 0) add(hits, {t, sampleBehind(t, w), tr.rgba, kTriangleCode});
   };
-  if (candidates)
-    for (std::uint32_t i : *candidates) test(triangles_[i]);
-  else
+  // the tile's triangles and those tested everywhere, in ascending order (so
+  // that hits at equal distances keep one order)
+  const Tiles& tiles = tiles_;
+  if (const std::ptrdiff_t at = tileOf(x, y); at >= 0) {
+    const std::size_t tile = std::size_t(at);
+    const std::uint32_t *a = tiles.triangles.data() + tiles.first[tile], *aEnd = tiles.triangles.data() + tiles.first[tile + 1];
+    const std::uint32_t *b = tiles.everywhere.data(), *bEnd = b + tiles.everywhere.size();
+    while (a != aEnd || b != bEnd) test(triangles_[b == bEnd || (a != aEnd && *a < *b) ? *a++ : *b++]);
+  } else {
     for (const Triangle& tr : triangles_) test(tr);
+  }
   GeometryHit plane;
   if (cut_.enabled && cut_.textured && planeHit(ray, w, plane)) add(hits, plane);
   // nothing behind an opaque hit shows: no slab samples or composites it

@@ -43,17 +43,17 @@ class FrameGeometry {
   explicit FrameGeometry(const PreparedFrame& frame);
 
   std::size_t triangleCount() const { return triangles_.size(); }
-  // Triangles whose screen bounding box meets the pixel rectangle
-  // [x0, x1) x [y0, y1): all that rays cast inside it can hit.
-  std::vector<std::uint32_t> trianglesIn(double x0, double y0, double x1, double y1) const;
+  // Whether a ray through image point (x, y) may meet any of it (else
+  // collect() would leave the ray as it is, with no hits).
+  bool mayHit(double x, double y) const;
 
-  // Ray setup: intersects `ray` (world) with the triangles (`candidates`, or
-  // all when null) and the cut plane; narrows `w` to the kept side of a
-  // clipping plane and to the samples in front of the first opaque hit (in
-  // every slab, whoever owns that hit), and fills `hits` with the hits this
-  // slab composites (those whose point lies in its part along the slab axis).
-  void collect(const Ray& ray, RayWalk& w, const std::vector<std::uint32_t>* candidates,
-               RayHits& hits) const;
+  // Ray setup: intersects `ray` (world, through image point (x, y)) with the
+  // triangles that can hold that point (its tile's) and the cut plane;
+  // narrows `w` to the kept side of a clipping plane and to the samples in
+  // front of the first opaque hit (in every slab, whoever owns that hit), and
+  // fills `hits` with the hits this slab composites (those whose point lies
+  // in its part along the slab axis).
+  void collect(const Ray& ray, double x, double y, RayWalk& w, RayHits& hits) const;
 
  private:
   struct Triangle {
@@ -61,7 +61,23 @@ class FrameGeometry {
     glm::vec4 rgba;       // flat-shaded, premultiplied
     glm::vec4 screen;     // bounding box in pixels: x0, y0, x1, y1
   };
+  // Triangles by the screen tiles (kTile pixels on a side) their bounding
+  // boxes meet, over the image and kBorder pixels around it (an adaptive
+  // square's far edge lies past the image): a ray tests only its tile's
+  // (paper §5 tests the boxes against each ray caster's screen region; a
+  // tile is a finer region). A triangle whose box spans more than kWideTiles
+  // tiles (with a vertex behind the eye, all) is tested by every ray, and a
+  // ray outside the tiles tests every triangle.
+  struct Tiles {
+    static constexpr int kTile = 4, kBorder = 64, kWideTiles = 256;
+    int columns = 0, rows = 0;
+    std::vector<std::uint32_t> first;       // per tile, where its triangles begin; one more at the end
+    std::vector<std::uint32_t> triangles;   // tile by tile, each tile's in ascending order
+    std::vector<std::uint32_t> everywhere;  // ascending
+  };
   void addMesh(const TriangleMesh& mesh);
+  void binTriangles(int width, int height);
+  std::ptrdiff_t tileOf(double x, double y) const;
   bool owns(const RayWalk& w, float t) const;  // this slab composites a hit at t
   void add(RayHits& hits, const GeometryHit& h) const;
   void clipToPlane(const Ray& ray, RayWalk& w) const;
@@ -70,6 +86,7 @@ class FrameGeometry {
 
   const PreparedFrame& f_;
   std::vector<Triangle> triangles_;
+  Tiles tiles_;
   // cut plane (world): unit normal, offset (n . x for x on the plane), axes
   CutPlane cut_;
   glm::dvec3 n_{0}, u_{0}, v_{0};

@@ -54,6 +54,25 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
   chooseSimd(*core);
 }
 
+void PreparedFrame::castManyBeside(const double* x, const double* y, int n, RaySegment* out,
+                                   RenderStats& stats) const {
+  thread_local std::vector<double> px, py;
+  thread_local std::vector<int> at;
+  thread_local std::vector<RaySegment> segments;
+  px.clear(), py.clear(), at.clear();
+  for (int i = 0; i < n; ++i)
+    if (geometry->mayHit(x[i], y[i])) out[i] = cast(x[i], y[i], stats);
+    else px.push_back(x[i]), py.push_back(y[i]), at.push_back(i);
+  const int m = int(at.size());
+  if (m < (packetLanes + 1) / 2) {
+    for (int i : at) out[i] = cast(x[i], y[i], stats);
+    return;
+  }
+  segments.resize(std::size_t(m));
+  packetCast(*this, px.data(), py.data(), m, segments.data(), stats);
+  for (int k = 0; k < m; ++k) out[at[std::size_t(k)]] = segments[std::size_t(k)];
+}
+
 void PreparedFrame::chooseSimd(const CoreEntry& core) {
   const simd::Kernels* k = simd::kernels(options.simdLanes);
   if (options.simd && k && !partOfWhole_ && !slabClips_) walkRun_ = k->walks;
@@ -62,7 +81,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   if (!options.simd || !k || !core.simdRun || !addressable) return;
   if (core.shaded && !options.precomputedNormals) return;
   simdRun = core.simdRun(*k, field.wide());
-  if (core.packetRun && !geometry) {
+  if (core.packetRun) {
     packetRun = core.packetRun(*k, field.wide());
     packetCast = core.castPacket, packetLanes = k->packetLanes;
   }

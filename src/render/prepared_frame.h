@@ -48,15 +48,13 @@ class PreparedFrame {
   RayWalk walk(double x, double y) const;
   // walk(x[i], y[i]) for i < n, into out[i]: the same walks, quicker together
   void walks(const double* x, const double* y, int n, RayWalk* out) const;
-  // The ray through image point (x, y); with geometry, it tests `triangles`
-  // (indices, see FrameGeometry::trianglesIn) or all when null.
-  RaySegment cast(double x, double y, RenderStats& stats,
-                  const std::vector<std::uint32_t>* triangles = nullptr) const {
+  // The ray through image point (x, y), with the geometry it hits.
+  RaySegment cast(double x, double y, RenderStats& stats) const {
     RayWalk w = walk(x, y);
     ++stats.rays;
     if (!geometry) return castFn(*this, w, stats);
     RayHits hits;
-    geometry->collect(pixelRays.ray(x, y), w, triangles, hits);
+    geometry->collect(pixelRays.ray(x, y), x, y, w, hits);
     if (hits.count > 0) w.hits = &hits;
     return castFn(*this, w, stats);
   }
@@ -66,10 +64,12 @@ class PreparedFrame {
   // lie close together are quickest). A packet costs the same however few of
   // its lanes are rays: fewer rays than half the lanes are cast one by one
   // (the vector kernel then takes a ray's samples a group at a time).
-  void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
-                const std::vector<std::uint32_t>* triangles = nullptr) const {
-    if (packetCast && n >= (packetLanes + 1) / 2) return packetCast(*this, x, y, n, out, stats);
-    for (int i = 0; i < n; ++i) out[i] = cast(x[i], y[i], stats, triangles);
+  void castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats) const {
+    if (packetCast && n >= (packetLanes + 1) / 2) {
+      if (!geometry) return packetCast(*this, x, y, n, out, stats);
+      return castManyBeside(x, y, n, out, stats);
+    }
+    for (int i = 0; i < n; ++i) out[i] = cast(x[i], y[i], stats);
   }
 
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
@@ -113,12 +113,14 @@ class PreparedFrame {
   std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none
   simd::RunFn simdRun = nullptr;  // the mode's vector kernel for runs of samples, if any and enabled
   simd::FrameData simdFrame{};
-  // the mode's packet kernel, where it has one and the frame has no geometry
+  // the mode's packet kernel, where it has one (with geometry, for the rays it cannot reach)
   simd::PacketFn packetRun = nullptr;
   PacketCastFunction packetCast = nullptr;
   int packetLanes = 1;
 
  private:
+  // castMany with geometry: the rays no geometry can reach through the packet kernel
+  void castManyBeside(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats) const;
   void prepareWalks();
   void prepareTransferTables(const CoreEntry& core);  // the renderer's last, if made from the same inputs
   void bakeLut(TransferTables& t, double exponent) const;

@@ -42,15 +42,8 @@ std::string RenderStats::toJson() const {
 Frame::Frame(std::shared_ptr<const PreparedFrame> p) : p_(std::move(p)) {}
 Frame::~Frame() = default;
 RaySegment Frame::cast(double x, double y, RenderStats& stats) const { return p_->cast(x, y, stats); }
-RaySegment Frame::cast(double x, double y, RenderStats& stats, const std::vector<std::uint32_t>& triangles) const {
-  return p_->cast(x, y, stats, &triangles);
-}
-void Frame::castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats,
-                     const std::vector<std::uint32_t>& triangles) const {
-  p_->castMany(x, y, n, out, stats, &triangles);
-}
-std::vector<std::uint32_t> Frame::trianglesIn(double x0, double y0, double x1, double y1) const {
-  return p_->geometry ? p_->geometry->trianglesIn(x0, y0, x1, y1) : std::vector<std::uint32_t>{};
+void Frame::castMany(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats) const {
+  p_->castMany(x, y, n, out, stats);
 }
 const RenderOptions& Frame::options() const { return p_->options; }
 const Camera& Frame::camera() const { return p_->camera; }
@@ -113,13 +106,11 @@ Image Renderer::render(const Camera& camera, const RenderOptions& options, Rende
   parallelFor(tiles(side), options.threads, [&](int tile, unsigned worker) {
     RenderStats st;  // on this thread's stack: the workers' counters share no cache line
     int x0 = (tile % tilesX) * side, y0 = (tile / tilesX) * side;
-    std::vector<std::uint32_t> triangles;
-    if (frame.geometry) triangles = frame.geometry->trianglesIn(x0, y0, x0 + side, y0 + side);
     castInBlocks(
         x0, y0, std::min(x0 + side, options.width), std::min(y0 + side, options.height), 1.0,
         [&](int x, int y) { return std::ptrdiff_t(y) * options.width + x; },
         [&](const double* px, const double* py, int n, RaySegment* out) {
-          frame.castMany(px, py, n, out, st, &triangles);
+          frame.castMany(px, py, n, out, st);
         },
         [&](std::ptrdiff_t at, const RaySegment& s) { img.rgba[std::size_t(at)] = s.rgba, img.depth[std::size_t(at)] = s.depth; });
     perThread[worker] += st;
