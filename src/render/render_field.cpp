@@ -91,8 +91,10 @@ static void storeCodes(const BrickLayout& L, const Volume& v, std::vector<T>& ou
   parallelFor(l.z - f.z + 1, 0, [&](int dz, unsigned) {
     const int z = f.z + dz;
     for (int y = f.y; y <= l.y; ++y) {
-      const std::size_t row = std::size_t(L.offY[y]) + L.offZ[z], from = v.index(0, y, z);
-      for (int x = f.x; x <= l.x; ++x) out[L.offX[x] + row] = code(from + std::size_t(x));
+      const std::size_t from = v.index(0, y, z);
+      L.forEachRun(std::size_t(L.offY[y]) + L.offZ[z], [&](int x, std::size_t a, int n) {
+        for (int k = 0; k < n; ++k) out[a + std::size_t(k)] = code(from + std::size_t(x + k));
+      });
     }
   });
 }
