@@ -127,12 +127,7 @@ TEST(Geometry, TranslucentTriangleInDvrMatchesTheReference) {
   EXPECT_LT(psnr(Renderer(v).render(cam, bare), want), psnr(got, want) - 10);
 }
 
-// A translucent sphere of small triangles (each ray meets two, front and
-// back), a large triangle across the image and one reaching behind the eye,
-// over an empty volume: each pixel is the brute-force composite of every
-// triangle its ray meets (the reference integrator tests them all), though a
-// ray tests only the triangles of its screen tile and those tested
-// everywhere. Only pixels whose ray grazes an edge may differ.
+// A sphere of (around x down) latitude-longitude quads, two triangles each.
 TriangleMesh uvSphere(glm::vec3 centre, float radius, int around, int down, glm::vec3 colour, float opacity) {
   TriangleMesh m;
   m.name = "sphere";
@@ -152,6 +147,13 @@ TriangleMesh uvSphere(glm::vec3 centre, float radius, int around, int down, glm:
   return m;
 }
 
+// A translucent sphere of small triangles (each ray meets two, front and
+// back), a large triangle across the image and one reaching behind the eye,
+// over an empty volume: each pixel is the brute-force composite of every
+// triangle its ray meets (the reference integrator tests them all), though a
+// ray tests only the triangles of its screen tile and those tested
+// everywhere. Only pixels whose ray grazes an edge may differ. The renderer
+// and the pipeline with two slabs alike.
 TEST(Geometry, EachRayMeetsTheTrianglesABruteForceTestFinds) {
   Volume v = Volume::allocate({40, 40, 40}, VoxelType::UInt8);  // zeros: only the triangles show
   RenderOptions o;
@@ -167,13 +169,12 @@ TEST(Geometry, EachRayMeetsTheTrianglesABruteForceTestFinds) {
   const Image want = ref::render(v, cam, o);
   RenderOptions bare = o;
   bare.geometry = {};
-  for (int slabs : {1, 2}) {
-    Pipeline p(v, {2, 2, slabs, Balance::Squares});
-    const Image got = slabs == 1 ? Renderer(v).render(cam, o) : p.render(cam, o).image;
+  Pipeline p(v, {2, 2, 2, Balance::Squares});
+  for (const Image& got : {Renderer(v).render(cam, o), p.render(cam, o).image}) {
     int off = 0;
     for (std::size_t i = 0; i < got.rgba.size(); ++i)
       off += glm::length(got.rgba[i] - want.rgba[i]) > 2.0f / 255;
-    EXPECT_LE(off, int(got.rgba.size()) / 500) << slabs << " slabs: pixels unlike the brute-force composite";
+    EXPECT_LE(off, int(got.rgba.size()) / 500) << "pixels unlike the brute-force composite";
   }
   EXPECT_LT(psnr(Renderer(v).render(cam, bare), want), 20) << "the triangles matter";
 }

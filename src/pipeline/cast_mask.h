@@ -14,13 +14,12 @@
 namespace vol2 {
 
 struct CastMask {
-  SampleRect rect;                   // empty: no mask
+  SampleRect rect;                  // empty: no mask
   std::vector<std::uint64_t> bits;  // one per sample of rect, row-major
 
   static CastMask over(const SampleRect& r) {
     return {r, std::vector<std::uint64_t>((std::size_t(r.empty() ? 0 : r.count()) + 63) / 64, 0)};
   }
-  bool empty() const { return rect.empty(); }
   // as many bits as rect has samples (a message could say otherwise)
   bool whole() const { return bits.size() == over(rect).bits.size(); }
   // (x, y) in the grid, inside rect

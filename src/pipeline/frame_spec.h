@@ -66,8 +66,8 @@ struct FrameSpec {
     a(o.mode, o.width, o.height, o.tf.colors, o.tf.opacity, o.isos, o.lights, o.material, o.background,
       o.stepVoxels, o.opacityUnitDistance, o.precomputedNormals, o.emptySpaceSkipping,
       o.earlyTermination, o.terminationOpacity, o.simd, o.simdLanes, o.threads, o.geometry);
-    a(spacing, reuseSpacing, reuseCast, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom, surfaceCodes,
-      balance, bypass, meshGeneration);
+    a(spacing, reuseSpacing, reuseCast, partialPhases, partialPhase, filter, adaptive, threshold, adaptiveFrom,
+      surfaceCodes, balance, bypass, meshGeneration);
   }
 };
 

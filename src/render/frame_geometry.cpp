@@ -89,7 +89,8 @@ void FrameGeometry::addMesh(const TriangleMesh& mesh) {
 
 // The tile of image point (x, y) (its index), or -1 outside the tiles.
 std::ptrdiff_t FrameGeometry::tileOf(double x, double y) const {
-  const double tx = std::floor((x + Tiles::kBorder) / Tiles::kTile), ty = std::floor((y + Tiles::kBorder) / Tiles::kTile);
+  const double tx = std::floor((x + Tiles::kBorder) / Tiles::kTile);
+  const double ty = std::floor((y + Tiles::kBorder) / Tiles::kTile);
   if (!(tx >= 0 && ty >= 0 && tx < tiles_.columns && ty < tiles_.rows)) return -1;
   return std::ptrdiff_t(ty) * tiles_.columns + std::ptrdiff_t(tx);
 }
@@ -177,8 +178,8 @@ void FrameGeometry::collect(const Ray& ray, double x, double y, RayWalk& w, RayH
   // that hits at equal distances keep one order)
   const Tiles& tiles = tiles_;
   if (const std::ptrdiff_t at = tileOf(x, y); at >= 0) {
-    const std::size_t tile = std::size_t(at);
-    const std::uint32_t *a = tiles.triangles.data() + tiles.first[tile], *aEnd = tiles.triangles.data() + tiles.first[tile + 1];
+    const std::uint32_t* binned = tiles.triangles.data();
+    const std::uint32_t *a = binned + tiles.first[std::size_t(at)], *aEnd = binned + tiles.first[std::size_t(at) + 1];
     const std::uint32_t *b = tiles.everywhere.data(), *bEnd = b + tiles.everywhere.size();
     while (a != aEnd || b != bEnd) test(triangles_[b == bEnd || (a != aEnd && *a < *b) ? *a++ : *b++]);
   } else {
