@@ -305,17 +305,19 @@ TEST(Geometry, ContoursOfASecondVolumeLieWhereItCrossesTheLevel) {
 // Clipping removes exactly one side: with two blobs, one on each side of the
 // plane and apart from it, clipping shows what the volume with the removed
 // side's blob erased shows; the opposite normal keeps the other one.
+// Bumps of radius 9 about x = -+13: nothing within 4 of x = 0.
+Volume twoBlobs(bool left, bool right) {
+  return test::sampleFunction({48, 40, 40}, VoxelType::Float32, [=](glm::dvec3 p) {
+    auto g = [&](double cx) {
+      double r2 = ((p.x - cx) * (p.x - cx) + p.y * p.y + p.z * p.z) / 81.0;
+      return r2 < 1 ? (1 - r2) * (1 - r2) : 0.0;
+    };
+    return (left ? g(-13) : 0.0) + (right ? g(13) : 0.0);
+  });
+}
+
 TEST(Geometry, ClippingRemovesExactlyOneSide) {
-  auto blobs = [](bool left, bool right) {
-    return test::sampleFunction({48, 40, 40}, VoxelType::Float32, [=](glm::dvec3 p) {
-      // bumps of radius 9 about x = -+13: nothing within 4 of the plane
-      auto g = [&](double cx) {
-        double r2 = ((p.x - cx) * (p.x - cx) + p.y * p.y + p.z * p.z) / 81.0;
-        return r2 < 1 ? (1 - r2) * (1 - r2) : 0.0;
-      };
-      return (left ? g(-13) : 0.0) + (right ? g(13) : 0.0);
-    });
-  };
+  auto blobs = twoBlobs;
   Volume both = blobs(true, true);
   RenderOptions o;
   o.mode = "dvr-shaded";
@@ -338,6 +340,29 @@ TEST(Geometry, ClippingRemovesExactlyOneSide) {
   o.geometry.cut.normal = -o.geometry.cut.normal;
   EXPECT_LT(ref::maxChannelDifference(Renderer(both).render(cam, o), Renderer(blobs(false, true)).render(cam, unclipped)),
             2.0 / 255);
+}
+
+// A clipping plane seen edge on: the image's middle column of rays runs
+// along it a hair's breadth away (it meets them a billion voxels off, behind
+// the eye), and the frame still ends, the right blob removed as by any plane
+// between the blobs.
+TEST(Geometry, AClipPlaneAlongTheRaysCutsThemAtOnce) {
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = 101, o.height = 81;  // odd: the middle column's rays have no x component at all
+  o.tf.colors = {{0, {1, 0.8f, 0.5f}}, {1, {1, 1, 1}}};
+  o.tf.opacity = {{0.02, 0}, {1, 0.5f}};
+  o.geometry.cut.enabled = true;
+  o.geometry.cut.clip = true;
+  o.geometry.cut.textured = false;
+  o.geometry.cut.point = {-3, 0, 0};
+  o.geometry.cut.normal = {1, 1e-9, 0};
+  Camera cam;
+  cam.position = {0, -150, 0}, cam.focalPoint = {0, 0, 0}, cam.viewUp = {0, 0, 1}, cam.viewAngle = 30;
+  RenderOptions unclipped = o;
+  unclipped.geometry = {};
+  const Image leftOnly = Renderer(twoBlobs(true, false)).render(cam, unclipped);
+  EXPECT_LT(ref::maxChannelDifference(Renderer(twoBlobs(true, true)).render(cam, o), leftOnly), 2.0 / 255);
 }
 
 // Partition invariance with geometry: opaque and translucent triangles, a

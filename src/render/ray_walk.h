@@ -10,11 +10,21 @@ namespace vol2 {
 
 struct RayHits;  // frame_geometry.h
 
+// No ray has this many samples: a distance further off either way (a cut
+// plane seen almost edge on crosses a ray that far away, or at infinity) is
+// before or after all of them.
+constexpr int kFarSamples = 1 << 24;
+
 // The first sample index k with k*step >= t (the same float expression in
 // every slab, so that neighbouring slabs agree on who owns a sample); the
-// loops make it exact whatever the rounding of t * invStep (1 / step).
+// loops make it exact whatever the rounding of t * invStep (1 / step). A t
+// beyond kFarSamples steps gives +-kFarSamples (float(k) is exact below
+// it, so each loop ends within a step or two; an int could not hold k).
 inline int firstSampleAtOrAfter(double t, float step, double invStep) {
-  int k = int(std::ceil(t * invStep));
+  const double at = t * invStep;
+  if (!(at > -kFarSamples)) return std::isnan(at) ? kFarSamples : -kFarSamples;
+  if (!(at < kFarSamples)) return kFarSamples;
+  int k = int(std::ceil(at));
   while (double(float(k) * step) < t) ++k;
   while (double(float(k - 1) * step) >= t) --k;
   return k;
