@@ -304,7 +304,9 @@ TEST(Geometry, ContoursOfASecondVolumeLieWhereItCrossesTheLevel) {
 
 // Clipping removes exactly one side: with two blobs, one on each side of the
 // plane and apart from it, clipping shows what the volume with the removed
-// side's blob erased shows; the opposite normal keeps the other one.
+// side's blob erased shows; the opposite normal keeps the other one. In each
+// mode with a packet kernel (the clipped rays hit nothing, so go through it);
+// in mip a ray with every sample clipped away is empty, not black: its colour only.
 // Bumps of radius 9 about x = -+13: nothing within 4 of x = 0.
 Volume twoBlobs(bool left, bool right) {
   return test::sampleFunction({48, 40, 40}, VoxelType::Float32, [=](glm::dvec3 p) {
@@ -319,27 +321,33 @@ Volume twoBlobs(bool left, bool right) {
 TEST(Geometry, ClippingRemovesExactlyOneSide) {
   auto blobs = twoBlobs;
   Volume both = blobs(true, true);
-  RenderOptions o;
-  o.mode = "dvr-shaded";
-  o.width = o.height = 100;
-  o.tf.colors = {{0, {1, 0.8f, 0.5f}}, {1, {1, 1, 1}}};
-  o.tf.opacity = {{0.02, 0}, {1, 0.5f}};
-  o.geometry.cut.enabled = true;
-  o.geometry.cut.clip = true;
-  o.geometry.cut.textured = false;
-  o.geometry.cut.point = {0, 0, 0};
-  o.geometry.cut.normal = {1, 0.05, 0};  // removes x > 0 (the right blob)
-  const Camera cam = Camera::fit(both, 10, 30);
-  RenderOptions unclipped = o;
-  unclipped.geometry = {};
-  Image clipped = Renderer(both).render(cam, o);
-  Image leftOnly = Renderer(blobs(true, false)).render(cam, unclipped);
-  Image bothImage = Renderer(both).render(cam, unclipped);
-  EXPECT_LT(ref::maxChannelDifference(clipped, leftOnly), 2.0 / 255);
-  EXPECT_LT(psnr(clipped, bothImage), 30) << "the right blob must be gone";
-  o.geometry.cut.normal = -o.geometry.cut.normal;
-  EXPECT_LT(ref::maxChannelDifference(Renderer(both).render(cam, o), Renderer(blobs(false, true)).render(cam, unclipped)),
-            2.0 / 255);
+  for (const char* mode : {"dvr-shaded", "dvr", "mip"}) {
+    RenderOptions o;
+    o.mode = mode;
+    o.width = o.height = 100;
+    o.tf.colors = {{0, {1, 0.8f, 0.5f}}, {1, {1, 1, 1}}};
+    if (o.mode == "mip") o.tf.colors = {{0, {0, 0, 0}}, {1, {1, 1, 1}}};
+    o.tf.opacity = {{0.02, 0}, {1, 0.5f}};
+    o.geometry.cut.enabled = true;
+    o.geometry.cut.clip = true;
+    o.geometry.cut.textured = false;
+    o.geometry.cut.point = {0, 0, 0};
+    o.geometry.cut.normal = {1, 0.05, 0};  // removes x > 0 (the right blob)
+    const int channels = o.mode == "mip" ? 3 : 4;
+    const Camera cam = Camera::fit(both, 10, 30);
+    RenderOptions unclipped = o;
+    unclipped.geometry = {};
+    Image clipped = Renderer(both).render(cam, o);
+    Image leftOnly = Renderer(blobs(true, false)).render(cam, unclipped);
+    Image bothImage = Renderer(both).render(cam, unclipped);
+    EXPECT_LT(ref::maxChannelDifference(clipped, leftOnly, channels), 2.0 / 255) << mode;
+    EXPECT_LT(psnr(clipped, bothImage), 30) << mode << ": the right blob must be gone";
+    o.geometry.cut.normal = -o.geometry.cut.normal;
+    EXPECT_LT(ref::maxChannelDifference(Renderer(both).render(cam, o),
+                                        Renderer(blobs(false, true)).render(cam, unclipped), channels),
+              2.0 / 255)
+        << mode;
+  }
 }
 
 // A clipping plane seen edge on: the image's middle column of rays runs

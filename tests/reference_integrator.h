@@ -347,11 +347,11 @@ inline Image render(const Volume& volume, const Camera& camera, const RenderOpti
   return img;
 }
 
-// Largest absolute difference of any RGBA channel.
-inline double maxChannelDifference(const Image& a, const Image& b) {
+// Largest absolute difference of any RGBA channel (of the first `channels`: 3, colour alone).
+inline double maxChannelDifference(const Image& a, const Image& b, int channels = 4) {
   double m = 0;
   for (std::size_t i = 0; i < a.rgba.size(); ++i)
-    for (int k = 0; k < 4; ++k) m = std::max(m, double(std::fabs(a.rgba[i][k] - b.rgba[i][k])));
+    for (int k = 0; k < channels; ++k) m = std::max(m, double(std::fabs(a.rgba[i][k] - b.rgba[i][k])));
   return m;
 }
 

@@ -41,6 +41,7 @@ struct CoreEntry {
   simd::RunFn (*simdRun)(const simd::Kernels&, bool wide);  // null: scalar only
   simd::PacketFn (*packetRun)(const simd::Kernels&, bool wide);  // null: no packets
   PacketCastFunction castPacket;
+  PacketWalksFunction castPacketWalks;
   bool (*cellActive)(const PreparedFrame&, const TransferTables&, float lo, float hi);
   bool shaded;
   Compositing compositing;
@@ -65,11 +66,14 @@ struct CoreRegistrar {
     if constexpr (requires { Core::simdRunOf; }) simdRun = &Core::simdRunOf;
     simd::PacketFn (*packetRun)(const simd::Kernels&, bool) = nullptr;
     PacketCastFunction castPacket = nullptr;
-    if constexpr (requires { Core::packetRunOf; }) packetRun = &Core::packetRunOf, castPacket = &marchPacket<Core>;
+    PacketWalksFunction castPacketWalks = nullptr;
+    if constexpr (requires { Core::packetRunOf; })
+      packetRun = &Core::packetRunOf, castPacket = &marchPacketAt<Core>, castPacketWalks = &marchPacketWalks<Core>;
     bool leaps = false;
     if constexpr (requires { Core::kLeapsEmptyBlocks; }) leaps = Core::kLeapsEmptyBlocks;
     CoreRegistry::instance().add({name, &marchRay<Core, std::uint8_t>, &marchRay<Core, std::uint16_t>, simdRun,
-                                  packetRun, castPacket, &Core::cellActive, Core::kShaded, Core::kCompositing, leaps});
+                                  packetRun, castPacket, castPacketWalks, &Core::cellActive, Core::kShaded,
+                                  Core::kCompositing, leaps});
   }
 };
 

@@ -41,14 +41,13 @@ struct PacketBatch {
   }
 };
 
-template <class Core, class Batch>
-void marchBatch(const PreparedFrame& f, const double* x, const double* y, int n, RaySegment* out,
-                RenderStats& stats, Batch& B) {
+// walksOf(i, m): the walks of the batch's rays i .. i+m-1 (m at most a packet's lanes)
+template <class Core, class Batch, class WalksOf>
+void marchBatch(const PreparedFrame& f, int n, WalksOf&& walksOf, RaySegment* out, RenderStats& stats, Batch& B) {
   B.prepare(n);
   for (int i = 0; i < n; i += simd::kPacketLanes) {
-    RayWalk walks[simd::kPacketLanes];
     const int m = std::min(simd::kPacketLanes, n - i);
-    f.walks(x + i, y + i, m, walks);
+    const RayWalk* walks = walksOf(i, m);
     for (int j = 0; j < m; ++j) {
       const RayWalk& w = walks[j];
       int k = w.first, last = w.last;
@@ -76,16 +75,30 @@ void marchBatch(const PreparedFrame& f, const double* x, const double* y, int n,
   }
 }
 
-// A block of pixels' rays on the stack; more (an adaptive round's) in storage kept per thread.
-template <class Core>
-void marchPacket(const PreparedFrame& f, const double* x, const double* y, int n, RaySegment* out,
-                 RenderStats& stats) {
+// A batch of n rays: a block of pixels' on the stack, more (an adaptive
+// round's) in storage kept per thread.
+template <class Core, class WalksOf>
+void marchPacket(const PreparedFrame& f, int n, WalksOf&& walksOf, RaySegment* out, RenderStats& stats) {
   if (n <= simd::kPacketLanes) {
     PacketBatch<simd::kPacketLanes> block;
-    return marchBatch<Core>(f, x, y, n, out, stats, block);
+    return marchBatch<Core>(f, n, walksOf, out, stats, block);
   }
   thread_local PacketBatch<0> many;
-  marchBatch<Core>(f, x, y, n, out, stats, many);
+  marchBatch<Core>(f, n, walksOf, out, stats, many);
+}
+
+// The rays through image points (x[i], y[i]), i < n.
+template <class Core>
+void marchPacketAt(const PreparedFrame& f, const double* x, const double* y, int n, RaySegment* out,
+                   RenderStats& stats) {
+  RayWalk walks[simd::kPacketLanes];
+  marchPacket<Core>(f, n, [&](int i, int m) { return f.walks(x + i, y + i, m, walks), walks; }, out, stats);
+}
+
+// Rays whose walks are made already (narrowed by a clipping plane, say), with no geometry hits.
+template <class Core>
+void marchPacketWalks(const PreparedFrame& f, const RayWalk* walks, int n, RaySegment* out, RenderStats& stats) {
+  marchPacket<Core>(f, n, [&](int i, int) { return walks + i; }, out, stats);
 }
 
 }  // namespace vol2

@@ -56,20 +56,35 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
 
 void PreparedFrame::castManyBeside(const double* x, const double* y, int n, RaySegment* out,
                                    RenderStats& stats) const {
-  thread_local std::vector<double> px, py;
+  thread_local std::vector<RayWalk> missing;  // the walks of the rays that hit nothing
   thread_local std::vector<int> at;
   thread_local std::vector<RaySegment> segments;
-  px.clear(), py.clear(), at.clear();
-  for (int i = 0; i < n; ++i)
-    if (geometry->mayHit(x[i], y[i])) out[i] = cast(x[i], y[i], stats);
-    else px.push_back(x[i]), py.push_back(y[i]), at.push_back(i);
+  missing.clear(), at.clear();
+  RayWalk w[simd::kPacketLanes];
+  for (int i = 0; i < n; i += simd::kPacketLanes) {
+    const int m = std::min(simd::kPacketLanes, n - i);
+    walks(x + i, y + i, m, w);
+    for (int j = 0; j < m; ++j) {
+      RayHits hits;
+      if (geometry->mayHit(x[i + j], y[i + j])) {
+        geometry->collect(pixelRays.ray(x[i + j], y[i + j]), x[i + j], y[i + j], w[j], hits);
+        if (hits.count > 0) {
+          w[j].hits = &hits, ++stats.rays;
+          out[i + j] = castFn(*this, w[j], stats);
+          continue;
+        }
+      }
+      missing.push_back(w[j]), at.push_back(i + j);
+    }
+  }
   const int m = int(at.size());
   if (m < (packetLanes + 1) / 2) {
-    for (int i : at) out[i] = cast(x[i], y[i], stats);
+    stats.rays += std::uint64_t(m);
+    for (int k = 0; k < m; ++k) out[at[std::size_t(k)]] = castFn(*this, missing[std::size_t(k)], stats);
     return;
   }
   segments.resize(std::size_t(m));
-  packetCast(*this, px.data(), py.data(), m, segments.data(), stats);
+  packetCastWalks(*this, missing.data(), m, segments.data(), stats);
   for (int k = 0; k < m; ++k) out[at[std::size_t(k)]] = segments[std::size_t(k)];
 }
 
@@ -83,7 +98,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdRun = core.simdRun(*k, field.wide());
   if (core.packetRun) {
     packetRun = core.packetRun(*k, field.wide());
-    packetCast = core.castPacket, packetLanes = k->packetLanes;
+    packetCast = core.castPacket, packetCastWalks = core.castPacketWalks, packetLanes = k->packetLanes;
   }
   const BrickLayout& L = field.layout();
   simdFrame.codes = field.wide() ? static_cast<const void*>(field.codes16()) : field.codes8();

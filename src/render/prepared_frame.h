@@ -29,6 +29,8 @@ struct CoreEntry;
 using CastFunction = RaySegment (*)(const PreparedFrame&, const RayWalk&, RenderStats&);
 using PacketCastFunction = void (*)(const PreparedFrame&, const double* x, const double* y, int n, RaySegment* out,
                                     RenderStats&);
+using PacketWalksFunction = void (*)(const PreparedFrame&, const RayWalk* walks, int n, RaySegment* out,
+                                     RenderStats&);
 
 struct IsoLevel {
   float code;        // threshold in code units
@@ -116,10 +118,12 @@ class PreparedFrame {
   // the mode's packet kernel, where it has one (with geometry, for the rays it cannot reach)
   simd::PacketFn packetRun = nullptr;
   PacketCastFunction packetCast = nullptr;
+  PacketWalksFunction packetCastWalks = nullptr;  // the same from walks made already, without hits
   int packetLanes = 1;
 
  private:
-  // castMany with geometry: the rays no geometry can reach through the packet kernel
+  // castMany with geometry: the rays that hit none (their walks narrowed by a
+  // clipping plane or an opaque hit another slab composites) through the packet kernel
   void castManyBeside(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats) const;
   void prepareWalks();
   void prepareTransferTables(const CoreEntry& core);  // the renderer's last, if made from the same inputs
