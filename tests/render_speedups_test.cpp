@@ -400,6 +400,63 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
   });
 }
 
+// Rays that hit geometry go through the packet kernel too, a piece between
+// hits at a time (its state carried over each hit): the segment of each is
+// the one it gets cast alone, bit for bit. A translucent cut face on a
+// clipping plane, a translucent and an opaque triangle through the volume;
+// rays with one, two and three hits beside rays with none, in every kernel
+// case (the slab's rays also with hits another slab composites).
+TEST(Packets, RaysThroughGeometryTheSameAsOneRayAtATime) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> inImage(0.0, 96.0);
+  Slab slab;
+  slab.axis = 2, slab.begin = 11, slab.end = 25;
+  auto triangle = [](glm::vec3 a, glm::vec3 b, glm::vec3 c, float opacity) {
+    TriangleMesh m;
+    m.vertices = {a, b, c}, m.triangles = {{0, 1, 2}}, m.color = {0.9f, 0.3f, 0.2f}, m.opacity = opacity;
+    return m;
+  };
+  forEachKernelCase(slab, [&](int lanes, const Volume& v, const Renderer& r, int which) {
+    auto [lo, hi] = v.storedRange();
+    const auto [boxLo, boxHi] = v.worldBounds();
+    const glm::vec3 c((boxLo + boxHi) * 0.5), e((boxHi - boxLo) * 0.5);
+    for (const char* mode : {"dvr", "dvr-shaded", "mip"}) {
+      RenderOptions o = optionsFor(mode, lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
+      o.stepVoxels = 0.6;
+      o.simdLanes = lanes;
+      o.geometry.cut.enabled = o.geometry.cut.clip = o.geometry.cut.textured = true;
+      o.geometry.cut.point = glm::dvec3(c) + glm::dvec3(0, 0, 0.3 * e.z);
+      o.geometry.cut.normal = {0.3, -0.4, 1};
+      o.geometry.cut.opacity = 0.4f;
+      o.geometry.meshes = {triangle(c + e * glm::vec3(-1.2f, -1, -0.5f), c + e * glm::vec3(1.1f, -0.9f, 0.6f),
+                                    c + e * glm::vec3(0, 1.2f, 0.1f), 0.5f),
+                           triangle(c + e * glm::vec3(-1.1f, 0.8f, -0.9f), c + e * glm::vec3(1.2f, 1, -0.7f),
+                                    c + e * glm::vec3(0.1f, -1.1f, -0.2f), 1)};
+      const Camera cam = Camera::fit(v, 35, 20);
+      const Frame frame = r.prepare(cam, o);
+      RenderOptions bare = o;
+      bare.geometry = {};
+      const Frame without = r.prepare(cam, bare);
+      std::size_t differing = 0, checked = 0, changed = 0;
+      RenderStats stats;
+      for (int n : {5, 8, 9, 16, 17, 40, 150, 300}) {
+        const std::size_t count = std::size_t(n);
+        std::vector<double> x(count), y(count);
+        std::vector<RaySegment> together(count);
+        for (int i = 0; i < n; ++i) x[i] = inImage(random), y[i] = inImage(random);
+        frame.castMany(x.data(), y.data(), n, together.data(), stats);
+        for (int i = 0; i < n; ++i, ++checked) {
+          differing += !sameSegment(together[i], frame.cast(x[i], y[i], stats));
+          changed += !sameSegment(together[i], without.cast(x[i], y[i], stats));
+        }
+      }
+      EXPECT_EQ(differing, 0u) << lanes << " lanes, " << mode << " volume " << which << " of " << checked;
+      EXPECT_GT(changed, checked / 8) << mode << " volume " << which << ": the geometry must change many rays";
+    }
+  });
+}
+
 // Small spheres scattered through a large empty box, so that the rays cross
 // empty blocks of every size between them: packets leaping over the blocks
 // give the image of every sample taken, bit for bit, and take far fewer.

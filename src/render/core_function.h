@@ -22,7 +22,9 @@
 //   static simd::RunFn simdRunOf(kernels, wide);   the kernel for 8/16-bit codes
 //   static simd::Accum toAccum(state);             the state a run continues
 //   static void fromAccum(state, accum);
-//   static simd::PacketFn packetRunOf(kernels, wide);  (optional) rays as packets
+//   static simd::PacketFn packetRunOf(kernels, wide);  (optional) rays as packets,
+//   static bool stopped(frame, state);             with: has sample() or geometry()
+//                                                  ended the ray?
 //
 // Adding a mode is writing one such struct in src/render/cores/ and
 // registering it there with VOL2_REGISTER_CORE(Struct, "name").

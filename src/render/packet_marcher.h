@@ -1,6 +1,7 @@
 #pragma once
-// Rays marched as a batch through a packet kernel, one per lane (simd.h): for
-// the modes that have one, on rays without geometry. Each ray is clipped to
+// Rays marched as a batch through a packet kernel, one per lane (simd.h), for
+// the modes that have one; a ray through geometry a piece between its hits
+// at a time. Each ray is clipped to
 // the frame's active cells as marchSamples clips it; within that range the
 // kernel passes over empty space lane by lane. The samples it passes over or
 // takes in empty cells add nothing, so the image is the one marchRay makes,
@@ -16,60 +17,75 @@
 
 namespace vol2 {
 
-// A batch's rays and results, for up to Capacity rays (0: any number, kept
-// per thread so that a frame's many batches reuse it).
+// A batch's rays and their accumulators, for up to Capacity rays (0: any
+// number, kept per thread so that a frame's many batches reuse it).
 template <std::size_t Capacity>
 struct PacketBatch {
   template <class T>
   using Array = std::conditional_t<Capacity == 0, std::vector<T>, std::array<T, Capacity>>;
   Array<float> ox, oy, oz, dx, dy, dz, t0, start;
   Array<int> first, last;
-  Array<float> r, g, b, a, transmittance, depth, max;  // the kernel writes its mode's, the others stay 0
+  Array<float> r, g, b, a, transmittance, depth, max;  // the kernel goes on from its mode's
 
-  // Room for n rays, and at least a packet's worth: lanes past n hold empty
-  // rays (no samples, at a position the kernel can compute), as a kernel
-  // that fills every lane at once reads them.
-  void prepare(int n) {
+  // Room for n rays, and at least a packet's worth, each ray's accumulators
+  // at `initial`: lanes past n hold empty rays (no samples, at a position the
+  // kernel can compute), as a kernel that fills every lane at once reads them.
+  void prepare(int n, const simd::Accum& initial) {
     const int size = std::max(n, simd::kPacketLanes);
     if constexpr (Capacity == 0) {
       for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &t0, &start, &r, &g, &b, &a, &transmittance, &depth, &max})
         v->resize(std::size_t(size));
       first.resize(std::size_t(size)), last.resize(std::size_t(size));
     }
-    for (auto* v : {&r, &g, &b, &a, &transmittance, &depth, &max}) std::fill_n(v->begin(), size, 0.0f);
+    for (int j = 0; j < size; ++j) setAccum(j, initial);
     for (int j = n; j < size; ++j) ox[j] = oy[j] = oz[j] = dx[j] = dy[j] = dz[j] = t0[j] = 0, first[j] = 0, last[j] = -1;
   }
+  void setAccum(int j, const simd::Accum& x) {
+    r[j] = x.rgba[0], g[j] = x.rgba[1], b[j] = x.rgba[2], a[j] = x.rgba[3];
+    transmittance[j] = x.transmittance, depth[j] = x.depth, max[j] = x.max;
+  }
+  simd::Accum accum(int j) const { return {{r[j], g[j], b[j], a[j]}, depth[j], max[j], transmittance[j]}; }
 };
 
-// walksOf(i, m): the walks of the batch's rays i .. i+m-1 (m at most a packet's lanes)
-template <class Core, class Batch, class WalksOf>
-void marchBatch(const PreparedFrame& f, int n, WalksOf&& walksOf, RaySegment* out, RenderStats& stats, Batch& B) {
-  B.prepare(n);
-  for (int i = 0; i < n; i += simd::kPacketLanes) {
-    const int m = std::min(simd::kPacketLanes, n - i);
-    const RayWalk* walks = walksOf(i, m);
-    for (int j = 0; j < m; ++j) {
-      const RayWalk& w = walks[j];
-      int k = w.first, last = w.last;
-      B.start[i + j] = k <= last ? w.distance(k) : std::numeric_limits<float>::infinity();
-      if (f.options.emptySpaceSkipping && k <= last) f.clipToActive(w, k, last, stats);
-      B.ox[i + j] = w.origin.x, B.oy[i + j] = w.origin.y, B.oz[i + j] = w.origin.z;
-      B.dx[i + j] = w.direction.x, B.dy[i + j] = w.direction.y, B.dz[i + j] = w.direction.z;
-      B.t0[i + j] = w.t0, B.first[i + j] = k, B.last[i + j] = last;
-    }
-  }
+// Ray j of the batch takes its walk's samples, clipped to the frame's active cells.
+template <class Batch>
+void loadRay(const PreparedFrame& f, const RayWalk& w, int j, RenderStats& stats, Batch& B) {
+  int k = w.first, last = w.last;
+  B.start[j] = k <= last ? w.distance(k) : std::numeric_limits<float>::infinity();
+  if (f.options.emptySpaceSkipping && k <= last) f.clipToActive(w, k, last, stats);
+  B.ox[j] = w.origin.x, B.oy[j] = w.origin.y, B.oz[j] = w.origin.z;
+  B.dx[j] = w.direction.x, B.dy[j] = w.direction.y, B.dz[j] = w.direction.z;
+  B.t0[j] = w.t0, B.first[j] = k, B.last[j] = last;
+}
+
+// The packet kernel over the batch's n rays, from the accumulators they hold.
+template <class Batch>
+void runBatch(const PreparedFrame& f, int n, RenderStats& stats, Batch& B) {
   const simd::PacketRays P{n, B.ox.data(), B.oy.data(), B.oz.data(), B.dx.data(), B.dy.data(), B.dz.data(),
                            B.t0.data(), B.first.data(), B.last.data(), f.step};
   simd::PacketAccum a{B.r.data(), B.g.data(), B.b.data(), B.a.data(), B.transmittance.data(), B.depth.data(),
                       B.max.data(), 0, 0, 0};
   f.packetRun(f.simdFrame, P, a);
-  stats.rays += std::uint64_t(n);
   stats.samples += a.samples;
   stats.samplesSkipped += a.skipped;
   stats.raysTerminatedEarly += a.done;
+}
+
+// walksOf(i, m): the walks of the batch's rays i .. i+m-1 (m at most a
+// packet's lanes), none with geometry hits.
+template <class Core, class Batch, class WalksOf>
+void marchBatch(const PreparedFrame& f, int n, WalksOf&& walksOf, RaySegment* out, RenderStats& stats, Batch& B) {
+  B.prepare(n, Core::toAccum(typename Core::State{}));
+  for (int i = 0; i < n; i += simd::kPacketLanes) {
+    const int m = std::min(simd::kPacketLanes, n - i);
+    const RayWalk* walks = walksOf(i, m);
+    for (int j = 0; j < m; ++j) loadRay(f, walks[j], i + j, stats, B);
+  }
+  runBatch(f, n, stats, B);
+  stats.rays += std::uint64_t(n);
   for (int j = 0; j < n; ++j) {
     typename Core::State s{};
-    Core::fromAccum(s, simd::Accum{{B.r[j], B.g[j], B.b[j], B.a[j]}, B.depth[j], B.max[j], B.transmittance[j]});
+    Core::fromAccum(s, B.accum(j));
     out[j] = Core::finish(f, s);
     out[j].start = B.start[j];
   }
@@ -95,10 +111,82 @@ void marchPacketAt(const PreparedFrame& f, const double* x, const double* y, int
   marchPacket<Core>(f, n, [&](int i, int m) { return f.walks(x + i, y + i, m, walks), walks; }, out, stats);
 }
 
-// Rays whose walks are made already (narrowed by a clipping plane, say), with no geometry hits.
+// Rays whose walks are made already (narrowed by a clipping plane, say), some
+// with geometry hits. A ray with hits is marched a piece at a time, each
+// piece the samples up to its next hit: a pass takes every ray's next piece
+// through the packet kernel, from the state the ray had, then composites the
+// hits behind it (Core::geometry) as marchSamples does. The kernel continues
+// a ray's state with its own run's float operations, so the image is
+// marchRay's bit for bit.
 template <class Core>
 void marchPacketWalks(const PreparedFrame& f, const RayWalk* walks, int n, RaySegment* out, RenderStats& stats) {
-  marchPacket<Core>(f, n, [&](int i, int) { return walks + i; }, out, stats);
+  if (std::none_of(walks, walks + n, [](const RayWalk& w) { return w.hits; }))
+    return marchPacket<Core>(f, n, [&](int i, int) { return walks + i; }, out, stats);
+  struct Ray {
+    typename Core::State state{};
+    int k;                       // its next sample
+    const GeometryHit *hit, *hitsEnd;  // the hits not composited yet
+  };
+  thread_local std::vector<Ray> rays;
+  thread_local std::vector<int> going, pass;
+  thread_local PacketBatch<0> B;
+  rays.resize(std::size_t(n));
+  going.clear();
+  for (int i = 0; i < n; ++i) {
+    const RayWalk& w = walks[i];
+    rays[std::size_t(i)] = {{}, w.first, w.hits ? w.hits->begin() : nullptr, w.hits ? w.hits->end() : nullptr};
+    going.push_back(i);
+  }
+  stats.rays += std::uint64_t(n);
+  auto finish = [&](int i) {
+    const RayWalk& w = walks[i];
+    out[i] = Core::finish(f, rays[std::size_t(i)].state);
+    out[i].start = w.first <= w.last ? w.distance(w.first) : std::numeric_limits<float>::infinity();
+    if (w.hits && w.hits->count > 0) out[i].start = std::min(out[i].start, w.hits->hit[0].t);
+  };
+  // the hits in front of sample k (all: k past the ray's samples); false: the ray is done
+  auto compositeHitsBefore = [&](Ray& r, int k) {
+    for (; r.hit != r.hitsEnd && r.hit->k <= k; ++r.hit)
+      if (!Core::geometry(f, r.state, *r.hit)) return false;
+    return true;
+  };
+  while (!going.empty()) {
+    pass.clear();
+    for (int i : going) {
+      Ray& r = rays[std::size_t(i)];
+      const int last = walks[i].last;
+      if (!compositeHitsBefore(r, r.k > last ? std::numeric_limits<int>::max() : r.k)) {
+        ++stats.raysTerminatedEarly;
+        finish(i);
+      } else if (r.k > last) {
+        finish(i);
+      } else {
+        pass.push_back(i);
+      }
+    }
+    const int m = int(pass.size());
+    if (m == 0) break;
+    B.prepare(m, Core::toAccum(typename Core::State{}));
+    for (int j = 0; j < m; ++j) {
+      const int i = pass[std::size_t(j)];
+      Ray& r = rays[std::size_t(i)];
+      RayWalk piece = walks[i];
+      piece.first = r.k;
+      if (r.hit != r.hitsEnd) piece.last = std::min(piece.last, r.hit->k - 1);
+      r.k = piece.last + 1;
+      B.setAccum(j, Core::toAccum(r.state));
+      loadRay(f, piece, j, stats, B);
+    }
+    runBatch(f, m, stats, B);
+    going.clear();
+    for (int j = 0; j < m; ++j) {
+      const int i = pass[std::size_t(j)];
+      Ray& r = rays[std::size_t(i)];
+      Core::fromAccum(r.state, B.accum(j));
+      if (Core::stopped(f, r.state)) finish(i);  // the kernel counted it as terminated
+      else going.push_back(i);
+    }
+  }
 }
 
 }  // namespace vol2

@@ -56,36 +56,20 @@ PreparedFrame::PreparedFrame(const RenderField& f, const Camera& cam, const Rend
 
 void PreparedFrame::castManyBeside(const double* x, const double* y, int n, RaySegment* out,
                                    RenderStats& stats) const {
-  thread_local std::vector<RayWalk> missing;  // the walks of the rays that hit nothing
-  thread_local std::vector<int> at;
-  thread_local std::vector<RaySegment> segments;
-  missing.clear(), at.clear();
-  RayWalk w[simd::kPacketLanes];
-  for (int i = 0; i < n; i += simd::kPacketLanes) {
-    const int m = std::min(simd::kPacketLanes, n - i);
-    walks(x + i, y + i, m, w);
-    for (int j = 0; j < m; ++j) {
-      RayHits hits;
-      if (geometry->mayHit(x[i + j], y[i + j])) {
-        geometry->collect(pixelRays.ray(x[i + j], y[i + j]), x[i + j], y[i + j], w[j], hits);
-        if (hits.count > 0) {
-          w[j].hits = &hits, ++stats.rays;
-          out[i + j] = castFn(*this, w[j], stats);
-          continue;
-        }
-      }
-      missing.push_back(w[j]), at.push_back(i + j);
-    }
+  thread_local std::vector<RayWalk> all;
+  thread_local std::vector<RayHits> hits;  // of the rays that hit anything
+  thread_local std::vector<int> hitting;
+  all.resize(std::size_t(n)), hits.clear(), hitting.clear();
+  for (int i = 0; i < n; i += simd::kPacketLanes)
+    walks(x + i, y + i, std::min(simd::kPacketLanes, n - i), all.data() + i);
+  RayHits h;
+  for (int i = 0; i < n; ++i) {
+    if (!geometry->mayHit(x[i], y[i])) continue;
+    geometry->collect(pixelRays.ray(x[i], y[i]), x[i], y[i], all[std::size_t(i)], h);
+    if (h.count > 0) hits.push_back(h), hitting.push_back(i);
   }
-  const int m = int(at.size());
-  if (m < (packetLanes + 1) / 2) {
-    stats.rays += std::uint64_t(m);
-    for (int k = 0; k < m; ++k) out[at[std::size_t(k)]] = castFn(*this, missing[std::size_t(k)], stats);
-    return;
-  }
-  segments.resize(std::size_t(m));
-  packetCastWalks(*this, missing.data(), m, segments.data(), stats);
-  for (int k = 0; k < m; ++k) out[at[std::size_t(k)]] = segments[std::size_t(k)];
+  for (std::size_t j = 0; j < hits.size(); ++j) all[std::size_t(hitting[j])].hits = &hits[j];
+  packetCastWalks(*this, all.data(), n, out, stats);
 }
 
 void PreparedFrame::chooseSimd(const CoreEntry& core) {

@@ -78,15 +78,17 @@ struct PacketRays {
   const int *first, *last;
   float step;
 };
-// Each ray's Accum, as arrays of PacketRays::count: the kernel writes the
-// fields its mode keeps (dvr: colour, transmittance and depth; mip: maximum
-// and depth) and leaves the others as they are.
+// Each ray's Accum, as arrays of PacketRays::count: the kernel goes on from
+// the fields its mode keeps (dvr: colour, transmittance and depth; mip:
+// maximum and depth; a ray with no samples yet: Accum{}'s, mip's maximum -1),
+// writes them back and leaves the others as they are. A ray continued past
+// geometry so takes the float operations of its own run through the hit.
 struct PacketAccum {
   float *r, *g, *b, *a, *transmittance, *depth, *max;
   std::uint64_t samples, skipped;  // taken and passed over, all rays together
   std::uint64_t done;              // rays that need no more (see RunFn)
 };
-// Samples the batch's rays from their initial state (Accum of a ray with no samples yet).
+// Samples the batch's rays from the state the accumulators hold.
 using PacketFn = void (*)(const FrameData&, const PacketRays&, PacketAccum&);
 
 // Lighting::at (shading_table.h) for unit normals, in lanes: the same float

@@ -58,6 +58,7 @@ struct PacketWalk {
   unsigned going = 0;  // lanes whose ray has samples left
   unsigned held = 0;   // lanes holding a ray whose result is not given back yet
   int taken = 0;       // the batch's rays handed to lanes so far
+  int from = 0;        // the first of the rays the last take() handed out
   IV skipped = V::seti(0);
 
   // Without Refill the batch's arrays hold a ray (or an empty one) for every lane.
@@ -84,6 +85,7 @@ struct PacketWalk {
   unsigned take(unsigned lanes) {
     const NewRays<V> n = newRays<V>(P, taken, lanes);
     const unsigned m = n.lanes;
+    from = taken;
     ox = V::choose(m, n.ox, ox), oy = V::choose(m, n.oy, oy), oz = V::choose(m, n.oz, oz);
     dx = V::choose(m, n.dx, dx), dy = V::choose(m, n.dy, dy), dz = V::choose(m, n.dz, dz);
     t0 = V::choose(m, n.t0, t0);
@@ -94,6 +96,10 @@ struct PacketWalk {
     going = (going & ~m) | (m & V::greateri(V::addi(last, V::seti(1)), k));
     return m;
   }
+  // The accumulator `p` (a PacketAccum array) of each lane's ray: of the
+  // lanes that took a ray in the last take(), and without Refill of them all.
+  FV taking(unsigned lanes, const float* p) const { return V::expand(lanes, p + from); }
+  FV initially(const float* p) const { return Refill ? V::set(0.0f) : V::loadu(p); }
   // RayWalk::distance and RayWalk::at of each lane's sample k
   FV distance() const { return V::add(t0, V::mul(V::toFloat(k), step)); }
   // locate() at each lane's sample at distance t (its voxels are read apart, as LookFirst decides)
@@ -275,9 +281,10 @@ template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
 [[gnu::flatten]] void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
   PacketWalk<V, Refill> w(P);
-  const FV zero = V::set(0.0f), one = V::set(1.0f), half = V::set(0.5f), floor = V::set(F.transmittanceFloor),
+  const FV one = V::set(1.0f), half = V::set(0.5f), floor = V::set(F.transmittanceFloor),
            inf = V::set(kInf);
-  FV r = zero, g = r, b = r, a = r, transmittance = one, depth = inf;
+  FV r = w.initially(out.r), g = w.initially(out.g), b = w.initially(out.b), a = w.initially(out.a),
+     transmittance = w.initially(out.transmittance), depth = w.initially(out.depth);
   std::uint64_t samples = 0, done = 0;
   Lanes<V> L;
   // With Skip: the lanes' cells' emptyDistance, read before their voxels or
@@ -292,9 +299,10 @@ template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
                       {out.r, out.g, out.b, out.a, out.transmittance, out.depth});
   };
   auto start = [&](unsigned lanes) {
-    r = V::choose(lanes, zero, r), g = V::choose(lanes, zero, g), b = V::choose(lanes, zero, b);
-    a = V::choose(lanes, zero, a), transmittance = V::choose(lanes, one, transmittance);
-    depth = V::choose(lanes, inf, depth);
+    r = V::choose(lanes, w.taking(lanes, out.r), r), g = V::choose(lanes, w.taking(lanes, out.g), g);
+    b = V::choose(lanes, w.taking(lanes, out.b), b), a = V::choose(lanes, w.taking(lanes, out.a), a);
+    transmittance = V::choose(lanes, w.taking(lanes, out.transmittance), transmittance);
+    depth = V::choose(lanes, w.taking(lanes, out.depth), depth);
   };
   auto next = [&] {
     const unsigned leaping = Skip ? look.leap(cells, inactive) : 0u;  // reads reach first: its own statement
@@ -348,15 +356,17 @@ template <class V, bool Wide, bool Skip, bool Refill>
 [[gnu::flatten]] void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
   PacketWalk<V, Refill> w(P);
-  const FV top = V::set(F.maxCode), none = V::set(-1.0f), inf = V::set(kInf);
-  FV max = none, depth = inf, hi = top;
+  const FV top = V::set(F.maxCode);
+  FV max = w.initially(out.max), depth = w.initially(out.depth), hi = top;
   std::uint64_t samples = 0, done = 0;
   Lanes<V> L;
   LookFirst<V> look;
   auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
   auto below = [&] { return V::notGreater(hi, max) & w.going; };  // lanes whose cell's highest code is <= their maximum
   auto give = [&](unsigned lanes) { giveLanes<Refill>(w, lanes, LaneResults<V, 2>{{max, depth}}, {out.max, out.depth}); };
-  auto start = [&](unsigned lanes) { max = V::choose(lanes, none, max), depth = V::choose(lanes, inf, depth); };
+  auto start = [&](unsigned lanes) {
+    max = V::choose(lanes, w.taking(lanes, out.max), max), depth = V::choose(lanes, w.taking(lanes, out.depth), depth);
+  };
   auto next = [&] {
     w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1));
     if constexpr (Refill) refill(w, give, start);

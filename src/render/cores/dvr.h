@@ -28,6 +28,7 @@ struct DvrCore {
   static bool geometry(const PreparedFrame& f, State& s, const GeometryHit& h) { return s.addHit(f, h); }
   static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.dvr16 : k.dvr8; }
   static simd::PacketFn packetRunOf(const simd::Kernels& k, bool wide) { return wide ? k.dvrPacket16 : k.dvrPacket8; }
+  static bool stopped(const PreparedFrame& f, const State& s) { return !(s.transmittance > f.transmittanceFloor); }
   static simd::Accum toAccum(const State& s) { return s.toAccum(); }
   static void fromAccum(State& s, const simd::Accum& a) { s.fromAccum(a); }
 

@@ -32,6 +32,7 @@ struct MipCore {
   static bool geometry(const PreparedFrame&, State&, const GeometryHit&) { return true; }
   static simd::RunFn simdRunOf(const simd::Kernels& k, bool wide) { return wide ? k.mip16 : k.mip8; }
   static simd::PacketFn packetRunOf(const simd::Kernels& k, bool wide) { return wide ? k.mipPacket16 : k.mipPacket8; }
+  static bool stopped(const PreparedFrame& f, const State& s) { return !(s.max < float(f.field.maxCode())); }
   static simd::Accum toAccum(const State& s) { return {{0, 0, 0, 0}, s.depth, s.max, 1}; }
   static void fromAccum(State& s, const simd::Accum& a) { s.max = a.max, s.depth = a.depth; }
 
