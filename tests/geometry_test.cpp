@@ -205,6 +205,29 @@ TEST(Geometry, MeshesTravelOnlyWhenTheyChange) {
   EXPECT_LE(bytes[4] + meshBytes / 2, bytes[2]) << "nor is the one the casters kept through a frame without";
 }
 
+// A renderer makes a mesh's faces once and keeps them while the meshes stay:
+// frame after frame of other meshes, or of the same ones in another colour or
+// opacity, each image is the one a fresh renderer makes of its own meshes.
+TEST(Geometry, ARendererDrawsTheMeshesOfEachFrame) {
+  Volume v = test::gaussianBlob(32, VoxelType::UInt8, 7.0, 1.0);
+  RenderOptions o;
+  o.mode = "dvr";
+  o.width = o.height = 64;
+  o.tf = TransferFunction::preset("default", 0, 255);
+  const Camera cam = Camera::fit(v, 30, 20);
+  const TriangleMesh a = uvSphere({0, 0, 0}, 9, 40, 30, {1, 0.2f, 0.2f}, 0.5f);
+  TriangleMesh moved = a, recoloured = a, clearer = a;
+  for (glm::vec3& p : moved.vertices) p += glm::vec3(3, -2, 1);
+  recoloured.color = {0.2f, 0.3f, 1};
+  clearer.opacity = 0.2f;
+  const Renderer kept(v);
+  for (const TriangleMesh& m : {a, a, moved, recoloured, clearer, a}) {
+    o.geometry.meshes = {m};
+    const Image got = kept.render(cam, o), want = Renderer(v).render(cam, o);
+    EXPECT_EQ(ref::maxChannelDifference(got, want), 0.0);
+  }
+}
+
 // The cut plane drawn in place, opaque, over a transparent volume: each
 // pixel's grey is the volume's trilinear value (from the voxels, here) at
 // the point where that pixel's ray meets the plane, through the grey map.

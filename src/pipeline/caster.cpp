@@ -79,7 +79,17 @@ class Caster {
     grid_ = SampleGrid::of(spec);
     frame_.reset();
     if (!spec.bypassed(Stage::Casters)) {
-      if (spec.meshGeneration != 0) spec.options.geometry.meshes = meshes_;
+      // the kept meshes are lent to the frame's options while it is prepared,
+      // not copied (the frame keeps their faces, the renderer's field the
+      // meshes they came from), and given back however preparing ends
+      struct Lend {
+        std::vector<TriangleMesh>&to, &kept;
+        bool lent;
+        ~Lend() {
+          if (lent) to.swap(kept);
+        }
+      } lend{spec.options.geometry.meshes, meshes_, spec.meshGeneration != 0};
+      if (lend.lent) lend.to.swap(lend.kept);
       frame_.emplace(renderer_->prepare(spec.camera, spec.options));
     }
     // what an abandoned frame left unsent is dropped with it

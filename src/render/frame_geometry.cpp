@@ -16,18 +16,33 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 // The first sample behind a hit at t: samples at exactly t lie in front.
 int sampleBehind(double t, const RayWalk& w) { return w.sampleAtOrAfter(std::nextafter(t, INFINITY)); }
 
-glm::vec4 screenBox(const PixelRays& view, const glm::vec3 (&v)[3]) {
-  glm::vec4 box(kInf, kInf, -kInf, -kInf);
-  for (const glm::vec3& p : v) {
-    glm::dvec3 s = view.project(glm::dvec3(p));
-    // a vertex at or behind the eye: the triangle may cover any pixel
-    if (!(s.z > 1e-9)) return glm::vec4(-kInf, -kInf, kInf, kInf);
-    box = glm::vec4(std::min(box.x, float(s.x)), std::min(box.y, float(s.y)), std::max(box.z, float(s.x)),
-                    std::max(box.w, float(s.y)));
+// PixelRays::project folded into one linear map and a divide: image x =
+// (d . toX) / z + x0 with d = p - eye, z = d . forward (and y alike).
+struct ScreenProjection {
+  glm::dvec3 eye, forward, toX, toY;
+  double x0, y0;
+  explicit ScreenProjection(const PixelRays& r)
+      : eye(r.eye), forward(r.forward), toX(r.right * (0.5 * r.width / r.halfW)),
+        toY(r.up * (-0.5 * r.height / r.halfH)), x0((1.0 - r.cx / r.halfW) * 0.5 * r.width),
+        y0((1.0 + r.cy / r.halfH) * 0.5 * r.height) {}
+
+  // The bounding box in pixels (x0, y0, x1, y1) of the triangle a, a+e1, a+e2.
+  glm::vec4 box(const MeshFaces::Face& f) const {
+    const glm::vec3 v[3] = {f.a, f.a + f.e1, f.a + f.e2};
+    glm::vec4 b(kInf, kInf, -kInf, -kInf);
+    for (const glm::vec3& p : v) {
+      const glm::dvec3 d = glm::dvec3(p) - eye;
+      const double z = glm::dot(d, forward);
+      // a vertex at or behind the eye: the triangle may cover any pixel
+      if (!(z > 1e-9)) return glm::vec4(-kInf, -kInf, kInf, kInf);
+      const double inv = 1.0 / z;
+      const float x = float(glm::dot(d, toX) * inv + x0), y = float(glm::dot(d, toY) * inv + y0);
+      b = glm::vec4(std::min(b.x, x), std::min(b.y, y), std::max(b.z, x), std::max(b.w, y));
+    }
+    // rays through the points of the box only: a margin for rounding
+    return b + glm::vec4(-0.125f, -0.125f, 0.125f, 0.125f);
   }
-  // rays through the points of the box only: a margin for rounding
-  return box + glm::vec4(-0.125f, -0.125f, 0.125f, 0.125f);
-}
+};
 
 // Bilinear value and gradient (per unit of plane coordinates) of a grid.
 bool sampleGrid(const PlaneContours& c, glm::vec2 at, float& value, glm::vec2& gradient) {
@@ -47,11 +62,11 @@ bool sampleGrid(const PlaneContours& c, glm::vec2 at, float& value, glm::vec2& g
 }  // namespace
 
 FrameGeometry::FrameGeometry(const PreparedFrame& f) : f_(f), cut_(f.options.geometry.cut) {
-  std::size_t count = 0;
-  for (const TriangleMesh& m : f.options.geometry.meshes) count += m.triangles.size();
-  triangles_.reserve(count);
-  for (const TriangleMesh& m : f.options.geometry.meshes) addMesh(m);
-  binTriangles(f.options.width, f.options.height);
+  if (const std::vector<TriangleMesh>& meshes = f.options.geometry.meshes; !meshes.empty()) {
+    meshes_ = f.field.meshFaces().get(meshes, [&] { return MeshFaces::of(meshes); });
+    lightFaces();
+    binFaces(f.options.width, f.options.height);
+  }
   const double len = glm::length(cut_.normal);
   cut_.enabled = cut_.enabled && len > 0 && std::isfinite(len) && std::isfinite(glm::length(cut_.point));
   if (!cut_.enabled) return;
@@ -69,21 +84,15 @@ FrameGeometry::FrameGeometry(const PreparedFrame& f) : f_(f), cut_(f.options.geo
   pixelAngle_ = 2 * f.pixelRays.halfH / f.pixelRays.height;
 }
 
-void FrameGeometry::addMesh(const TriangleMesh& mesh) {
-  const float opacity = std::clamp(mesh.opacity, 0.0f, 1.0f);
-  if (!(opacity > 0)) return;
+// Flat shading: one normal, hence (directional lights) one colour per face.
+void FrameGeometry::lightFaces() {
   const Material& m = f_.options.material;
-  for (const glm::uvec3& t : mesh.triangles) {
-    if (t.x >= mesh.vertices.size() || t.y >= mesh.vertices.size() || t.z >= mesh.vertices.size()) continue;
-    const glm::vec3 v[3] = {mesh.vertices[t.x], mesh.vertices[t.y], mesh.vertices[t.z]};
-    glm::vec3 normal = glm::cross(v[1] - v[0], v[2] - v[0]);
-    float area = glm::length(normal);
-    if (!(area > 0) || !std::isfinite(area)) continue;  // degenerate or not finite: draws nothing
-    // flat shading: one normal, hence (directional lights) one colour per face
-    glm::vec2 light = f_.lighting.at(normal / area);
-    glm::vec3 rgb = mesh.color * (m.ambient + m.diffuse * light.x) + m.specular * light.y;
-    triangles_.push_back({v[0], v[1] - v[0], v[2] - v[0], glm::vec4(rgb * opacity, opacity),
-                          screenBox(f_.pixelRays, v)});
+  faceRgba_.resize(meshes_->faces.size());
+  for (std::size_t i = 0; i < faceRgba_.size(); ++i) {
+    const MeshFaces::Face& face = meshes_->faces[i];
+    const glm::vec2 light = f_.lighting.at(face.normal);
+    const glm::vec3 rgb = face.colour * (m.ambient + m.diffuse * light.x) + m.specular * light.y;
+    faceRgba_[i] = glm::vec4(rgb * face.opacity, face.opacity);
   }
 }
 
@@ -97,35 +106,42 @@ std::ptrdiff_t FrameGeometry::tileOf(double x, double y) const {
 
 bool FrameGeometry::mayHit(double x, double y) const {
   if (cut_.enabled || !tiles_.everywhere.empty()) return true;
+  if (!meshes_ || meshes_->faces.empty()) return false;
   const std::ptrdiff_t tile = tileOf(x, y);
-  return tile < 0 ? !triangles_.empty() : tiles_.first[std::size_t(tile)] != tiles_.first[std::size_t(tile) + 1];
+  return tile < 0 || tiles_.first[std::size_t(tile)] != tiles_.first[std::size_t(tile) + 1];
 }
 
-void FrameGeometry::binTriangles(int width, int height) {
+void FrameGeometry::binFaces(int width, int height) {
   constexpr int kTile = Tiles::kTile, kBorder = Tiles::kBorder;
   Tiles& t = tiles_;
   t.columns = (width + 2 * kBorder + kTile - 1) / kTile, t.rows = (height + 2 * kBorder + kTile - 1) / kTile;
-  // the tiles [x0, x1] x [y0, y1] a box meets (none where x0 > x1 or y0 > y1)
-  auto range = [&](const glm::vec4& b, glm::ivec4& r) {
-    auto tile = [](float p, int n) {  // clamped in float first: a box may be infinite
-      return int(std::floor(std::clamp((p + float(kBorder)) / float(kTile), -1.0f, float(n))));
-    };
-    r = glm::ivec4(std::max(tile(b.x, t.columns), 0), std::max(tile(b.y, t.rows), 0),
-                   std::min(tile(b.z, t.columns), t.columns - 1), std::min(tile(b.w, t.rows), t.rows - 1));
-    return r.x <= r.z && r.y <= r.w;
+  // per face the tiles [x0, x1] x [y0, y1] its screen box meets (none where
+  // x0 > x1 or y0 > y1), kept for the two passes below
+  thread_local std::vector<glm::ivec4> ranges;
+  const std::vector<MeshFaces::Face>& faces = meshes_->faces;
+  ranges.resize(faces.size());
+  auto tile = [](float p, int n) {  // clamped in float first: a box may be infinite
+    return int(std::floor(std::clamp((p + float(kBorder)) / float(kTile), -1.0f, float(n))));
   };
+  const ScreenProjection screen(f_.pixelRays);
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    const glm::vec4 b = screen.box(faces[i]);
+    ranges[i] = glm::ivec4(std::max(tile(b.x, t.columns), 0), std::max(tile(b.y, t.rows), 0),
+                           std::min(tile(b.z, t.columns), t.columns - 1), std::min(tile(b.w, t.rows), t.rows - 1));
+  }
+  auto meets = [](const glm::ivec4& r) { return r.x <= r.z && r.y <= r.w; };
   auto wide = [](const glm::ivec4& r) { return std::int64_t(r.z - r.x + 1) * (r.w - r.y + 1) > Tiles::kWideTiles; };
   t.first.assign(std::size_t(t.columns) * t.rows + 1, 0);
-  glm::ivec4 r;
-  for (const Triangle& tr : triangles_)
-    if (range(tr.screen, r) && !wide(r))
+  for (const glm::ivec4& r : ranges)
+    if (meets(r) && !wide(r))
       for (int y = r.y; y <= r.w; ++y)
         for (int x = r.x; x <= r.z; ++x) ++t.first[std::size_t(y) * t.columns + x + 1];
   for (std::size_t i = 1; i < t.first.size(); ++i) t.first[i] += t.first[i - 1];
   t.triangles.resize(t.first.back());
   std::vector<std::uint32_t> next(t.first.begin(), t.first.end() - 1);
-  for (std::uint32_t i = 0; i < triangles_.size(); ++i) {
-    if (!range(triangles_[i].screen, r)) continue;
+  for (std::uint32_t i = 0; i < ranges.size(); ++i) {
+    const glm::ivec4& r = ranges[i];
+    if (!meets(r)) continue;
     if (wide(r)) {
       t.everywhere.push_back(i);
       continue;
@@ -160,7 +176,9 @@ void FrameGeometry::collect(const Ray& ray, double x, double y, RayWalk& w, RayH
   hits.count = 0;
   if (cut_.enabled && cut_.clip) clipToPlane(ray, w);
   const glm::vec3 o(ray.origin), d(ray.direction);
-  auto test = [&](const Triangle& tr) {  // Moller-Trumbore
+  const MeshFaces::Face* faces = meshes_ ? meshes_->faces.data() : nullptr;
+  auto test = [&](std::uint32_t i) {  // Moller-Trumbore
+    const MeshFaces::Face& tr = faces[i];
     glm::vec3 p = glm::cross(d, tr.e2);
     float det = glm::dot(tr.e1, p);
     if (det == 0) return;
@@ -172,7 +190,7 @@ void FrameGeometry::collect(const Ray& ray, double x, double y, RayWalk& w, RayH
     float v = glm::dot(d, q) * inv;
     if (!(v >= 0 && u + v <= 1)) return;
     float t = glm::dot(tr.e2, q) * inv;
-    if (t > 0) add(hits, {t, sampleBehind(t, w), tr.rgba, kTriangleCode});
+    if (t > 0) add(hits, {t, sampleBehind(t, w), faceRgba_[i], kTriangleCode});
   };
   // the tile's triangles and those tested everywhere, in ascending order (so
   // that hits at equal distances keep one order)
@@ -181,9 +199,9 @@ void FrameGeometry::collect(const Ray& ray, double x, double y, RayWalk& w, RayH
     const std::uint32_t* binned = tiles.triangles.data();
     const std::uint32_t *a = binned + tiles.first[std::size_t(at)], *aEnd = binned + tiles.first[std::size_t(at) + 1];
     const std::uint32_t *b = tiles.everywhere.data(), *bEnd = b + tiles.everywhere.size();
-    while (a != aEnd || b != bEnd) test(triangles_[b == bEnd || (a != aEnd && *a < *b) ? *a++ : *b++]);
+    while (a != aEnd || b != bEnd) test(b == bEnd || (a != aEnd && *a < *b) ? *a++ : *b++);
   } else {
-    for (const Triangle& tr : triangles_) test(tr);
+    for (std::uint32_t i = 0; i < faceRgba_.size(); ++i) test(i);
   }
   GeometryHit plane;
   if (cut_.enabled && cut_.textured && planeHit(ray, w, plane)) add(hits, plane);

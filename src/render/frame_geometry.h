@@ -4,10 +4,12 @@
 // with its colour map. Ray setup intersects a ray with it once, so that the
 // marching loop only merges the hits, by distance, with its samples.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "render/mesh_faces.h"
 #include "render/ray_walk.h"
 #include "vol2/camera.h"
 #include "vol2/geometry.h"
@@ -42,7 +44,6 @@ class FrameGeometry {
 
   explicit FrameGeometry(const PreparedFrame& frame);
 
-  std::size_t triangleCount() const { return triangles_.size(); }
   // Whether a ray through image point (x, y) may meet any of it (else
   // collect() would leave the ray as it is, with no hits).
   bool mayHit(double x, double y) const;
@@ -56,11 +57,6 @@ class FrameGeometry {
   void collect(const Ray& ray, double x, double y, RayWalk& w, RayHits& hits) const;
 
  private:
-  struct Triangle {
-    glm::vec3 a, e1, e2;  // world: a, b - a, c - a
-    glm::vec4 rgba;       // flat-shaded, premultiplied
-    glm::vec4 screen;     // bounding box in pixels: x0, y0, x1, y1
-  };
   // Triangles by the screen tiles (kTile pixels on a side) their bounding
   // boxes meet, over the image and kBorder pixels around it (an adaptive
   // square's far edge lies past the image): a ray tests only its tile's
@@ -75,8 +71,8 @@ class FrameGeometry {
     std::vector<std::uint32_t> triangles;   // tile by tile, each tile's in ascending order
     std::vector<std::uint32_t> everywhere;  // ascending
   };
-  void addMesh(const TriangleMesh& mesh);
-  void binTriangles(int width, int height);
+  void lightFaces();
+  void binFaces(int width, int height);
   std::ptrdiff_t tileOf(double x, double y) const;
   bool owns(const RayWalk& w, float t) const;  // this slab composites a hit at t
   void add(RayHits& hits, const GeometryHit& h) const;
@@ -85,7 +81,8 @@ class FrameGeometry {
   glm::vec3 planeColour(glm::vec3 indexPoint, const glm::dvec3& worldPoint, float t) const;
 
   const PreparedFrame& f_;
-  std::vector<Triangle> triangles_;
+  std::shared_ptr<const MeshFaces> meshes_;  // null: none
+  std::vector<glm::vec4> faceRgba_;          // per face, flat-shaded for this view, premultiplied
   Tiles tiles_;
   // cut plane (world): unit normal, offset (n . x for x on the plane), axes
   CutPlane cut_;

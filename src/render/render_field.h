@@ -10,6 +10,7 @@
 
 #include <glm/glm.hpp>
 
+#include "render/mesh_faces.h"
 #include "render/shading_table.h"
 #include "render/transfer_tables.h"
 #include "vol2/renderer.h"
@@ -86,10 +87,12 @@ class RenderField {
   const std::uint8_t* codes8() const { return codes8_.data(); }
   const std::uint16_t* codes16() const { return codes16_.data(); }
   const std::uint16_t* normals() const { return normals_.data(); }
-  // the shading table of the latest lights and the tables of the latest
-  // transfer function, shared by the frames that render with them
+  // the shading table of the latest lights, the tables of the latest
+  // transfer function and the faces of the latest meshes, shared by the
+  // frames that render with them
   ShadingTables& shadingTables() const { return shadingTables_; }
   TransferTablesCache& transferTables() const { return transferTables_; }
+  MeshFacesCache& meshFaces() const { return meshFaces_; }
   const BrickLayout& layout() const { return layout_; }
   const Macrocells& cells() const { return cells_; }
   const Slab& slab() const { return slab_; }
@@ -135,6 +138,7 @@ class RenderField {
   glm::dmat3 indexToWorld_{1.0}, gradientToWorld_{1.0};
   mutable ShadingTables shadingTables_;  // caches, safe across threads
   mutable TransferTablesCache transferTables_;
+  mutable MeshFacesCache meshFaces_;
 };
 
 }  // namespace vol2
