@@ -51,8 +51,9 @@ class PreparedFrame {
   // walk(x[i], y[i]) for i < n, into out[i]: the same walks, quicker together
   void walks(const double* x, const double* y, int n, RayWalk* out) const;
   // The ray through image point (x, y), with the geometry it hits.
-  RaySegment cast(double x, double y, RenderStats& stats) const {
-    RayWalk w = walk(x, y);
+  RaySegment cast(double x, double y, RenderStats& stats) const { return cast(x, y, walk(x, y), stats); }
+  // ... along its walk w (walk(x, y))
+  RaySegment cast(double x, double y, RayWalk w, RenderStats& stats) const {
     ++stats.rays;
     if (!geometry) return castFn(*this, w, stats);
     RayHits hits;
@@ -71,7 +72,14 @@ class PreparedFrame {
       if (!geometry) return packetCast(*this, x, y, n, out, stats);
       return castManyBeside(x, y, n, out, stats);
     }
-    for (int i = 0; i < n; ++i) out[i] = cast(x[i], y[i], stats);
+    // one by one, their walks made a packet's worth at a time (the walks in
+    // lanes cost a packet's however few rays they are given)
+    RayWalk w[simd::kPacketLanes];
+    for (int i = 0; i < n; i += simd::kPacketLanes) {
+      const int m = std::min(simd::kPacketLanes, n - i);
+      walks(x + i, y + i, m, w);
+      for (int j = 0; j < m; ++j) out[i + j] = cast(x[i + j], y[i + j], w[j], stats);
+    }
   }
 
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
