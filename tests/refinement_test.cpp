@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pipeline/work_units.h"
+#include "reference_integrator.h"
 #include "sampling/adaptive_square.h"
 #include "sampling/refinement.h"
 #include "test_support.h"
@@ -35,13 +36,6 @@ RenderOptions options(const Volume& v) {
   o.width = 96, o.height = 80;
   o.tf = TransferFunction::preset("default", 0, 255);
   return o;
-}
-
-float maxDifference(const Image& a, const Image& b) {
-  float d = 0;
-  for (std::size_t i = 0; i < a.rgba.size(); ++i)
-    for (int c = 0; c < 4; ++c) d = std::max(d, std::abs(a.rgba[i][c] - b.rgba[i][c]));
-  return d;
 }
 
 TEST(RefinementSchedule, CoarseWhileMovingThenFinerLevelsThenTheCineLoop) {
@@ -178,7 +172,7 @@ TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {
       previousPsnr = q;
       last = f.image;
     }
-    EXPECT_LE(maxDifference(last, direct), 1.0f / 255) << slabs << " slabs";
+    EXPECT_LE(ref::maxChannelDifference(last, direct), 1.0f / 255) << slabs << " slabs";
     EXPECT_EQ(rays, std::uint64_t(o.width) * o.height * slabs) << "every sample cast once over all the levels";
   }
 }
@@ -227,8 +221,8 @@ TEST(Refinement, AnAdaptivePauseEndsOnTheImageItself) {
     std::vector<FrameResult> frames;
     while (auto st = schedule.next()) frames.push_back(p.render(cam, o, st->request));
     ASSERT_EQ(frames.size(), 3u);  // moving, adaptive at rest, exact
-    EXPECT_GT(maxDifference(frames[1].image, direct), 4.0f / 255) << "the adaptive frame interpolates";
-    EXPECT_LE(maxDifference(frames[2].image, direct), 1.0f / 255) << slabs << " slabs";
+    EXPECT_GT(ref::maxChannelDifference(frames[1].image, direct), 4.0f / 255) << "the adaptive frame interpolates";
+    EXPECT_LE(ref::maxChannelDifference(frames[2].image, direct), 1.0f / 255) << slabs << " slabs";
     const std::uint64_t rays = frames[2].stats.render.rays / std::uint64_t(slabs);
     if (slabs == 1) {  // the caster decides on whole rays, as the direct renderer casts them
       const FrameRequest& adaptive = frames[1].request;
@@ -268,7 +262,7 @@ TEST_P(RefinementOnRealData, EachLevelCloserToTheConvergedImage) {
     previous = q;
     last = std::move(f.image);
   }
-  EXPECT_LE(maxDifference(last, converged), 1.0f / 255);
+  EXPECT_LE(ref::maxChannelDifference(last, converged), 1.0f / 255);
 }
 
 INSTANTIATE_TEST_SUITE_P(Manifest, RefinementOnRealData, ::testing::ValuesIn(test::manifestPaths()),
@@ -333,8 +327,8 @@ TEST(PartialUpdating, AQuarterOfTheSamplesPerFrameAndFilledInAfterFour) {
     FrameResult f = p.render(after, o, r);
     total += f.stats.render.rays;
     EXPECT_NEAR(double(f.stats.render.rays), gridSamples / 4.0, gridSamples / 8.0);
-    if (phase < 3) EXPECT_GT(maxDifference(f.image, coarse), 1.0f / 255) << "stale samples still show";
-    else EXPECT_LE(maxDifference(f.image, coarse), 1e-6f) << "filled in after four frames";
+    if (phase < 3) EXPECT_GT(ref::maxChannelDifference(f.image, coarse), 1.0f / 255) << "stale samples still show";
+    else EXPECT_LE(ref::maxChannelDifference(f.image, coarse), 1e-6f) << "filled in after four frames";
   }
   EXPECT_EQ(total, gridSamples);
 }
@@ -354,7 +348,7 @@ TEST(CineLoop, RockingFramesAreTheViewTurnedLeftAndRight) {
     turned.azimuth(st->rockAzimuth);
     FrameResult f = p.render(turned, o, st->request);
     Pipeline fresh(v, {1, 1, 1, Balance::Rows});
-    EXPECT_LE(maxDifference(f.image, fresh.render(turned, o, 2).image), 1.0f / 255);
+    EXPECT_LE(ref::maxChannelDifference(f.image, fresh.render(turned, o, 2).image), 1.0f / 255);
     ++rockFrames;
   }
   EXPECT_EQ(rockFrames, 7);

@@ -336,15 +336,16 @@ RayWalk PreparedFrame::walk(const glm::dvec3& o, const glm::dvec3& d, const glm:
     if (d[a] == 0) {
       if (o[a] < lo || o[a] >= hi) w.last = w.first - 1;
     } else {
-      // samples with lo <= o + t d < hi
+      // samples with lo <= o + t d < hi (an infinite distance is past or
+      // before every sample: sampleAtOrAfter gives kFarSamples or -kFarSamples)
       double ta = (lo - o[a]) * inv[a], tb = std::isinf(hi) ? (d[a] > 0 ? INFINITY : -INFINITY)
                                                             : (hi - o[a]) * inv[a];
       if (d[a] > 0) {
         w.first = std::max(w.first, w.sampleAtOrAfter(ta));
-        if (!std::isinf(tb)) w.last = std::min(w.last, w.sampleAtOrAfter(tb) - 1);
+        w.last = std::min(w.last, w.sampleAtOrAfter(tb) - 1);
       } else {  // moving down: lo <= p  <=>  t <= ta;  p < hi  <=>  t > tb
         w.last = std::min(w.last, w.sampleAtOrAfter(std::nextafter(ta, INFINITY)) - 1);
-        if (!std::isinf(tb)) w.first = std::max(w.first, w.sampleAtOrAfter(std::nextafter(tb, INFINITY)));
+        w.first = std::max(w.first, w.sampleAtOrAfter(std::nextafter(tb, INFINITY)));
       }
     }
   }

@@ -68,7 +68,9 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
     case State::Completing:
       // what the adaptive frame before cast (its squares' first lattice
       // whole, and where they were refined) is on the compositors, not cast
-      // again: this frame casts what it filled in
+      // again: this frame casts what it filled in. Where the master cannot
+      // reuse those (it lacks a square's mask of that frame), the lattice
+      // alone is reused (reuseSpacing)
       step.request.spacing = settings_.finest;
       step.request.adaptive = "off";
       step.request.reuseAdaptive = true;
