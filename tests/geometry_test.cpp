@@ -183,14 +183,26 @@ TEST(Geometry, EachRayMeetsTheTrianglesABruteForceTestFinds) {
 // frame: frames with a mesh, the same again (fewer bytes by at least the
 // mesh), another, none, and the second again each give the renderer's image
 // of their own meshes.
-TEST(Geometry, MeshesTravelOnlyWhenTheyChange) {
+// A translucent blob and a translucent sphere of 2300 triangles inside it, in dvr.
+struct SphereInBlob {
   Volume v = test::gaussianBlob(32, VoxelType::UInt8, 7.0, 1.0);
-  RenderOptions o;
-  o.mode = "dvr";
-  o.width = o.height = 64;
-  o.tf = TransferFunction::preset("default", 0, 255);
-  const Camera cam = Camera::fit(v, 30, 20);
-  const TriangleMesh a = uvSphere({0, 0, 0}, 9, 40, 30, {1, 0.2f, 0.2f}, 0.5f);
+  RenderOptions o = [] {
+    RenderOptions o;
+    o.mode = "dvr";
+    o.width = o.height = 64;
+    o.tf = TransferFunction::preset("default", 0, 255);
+    return o;
+  }();
+  Camera cam = Camera::fit(v, 30, 20);
+  TriangleMesh a = uvSphere({0, 0, 0}, 9, 40, 30, {1, 0.2f, 0.2f}, 0.5f);
+};
+
+TEST(Geometry, MeshesTravelOnlyWhenTheyChange) {
+  SphereInBlob scene;
+  const Volume& v = scene.v;
+  RenderOptions& o = scene.o;
+  const Camera& cam = scene.cam;
+  const TriangleMesh& a = scene.a;
   const TriangleMesh b = uvSphere({4, -3, 2}, 6, 40, 30, {0.2f, 1, 0.2f}, 0.7f);
   const std::size_t meshBytes = a.triangles.size() * sizeof(glm::uvec3) + a.vertices.size() * sizeof(glm::vec3);
   Pipeline p(v, {2, 2, 2, Balance::Squares});
@@ -209,13 +221,10 @@ TEST(Geometry, MeshesTravelOnlyWhenTheyChange) {
 // frame after frame of other meshes, or of the same ones in another colour or
 // opacity, each image is the one a fresh renderer makes of its own meshes.
 TEST(Geometry, ARendererDrawsTheMeshesOfEachFrame) {
-  Volume v = test::gaussianBlob(32, VoxelType::UInt8, 7.0, 1.0);
-  RenderOptions o;
-  o.mode = "dvr";
-  o.width = o.height = 64;
-  o.tf = TransferFunction::preset("default", 0, 255);
-  const Camera cam = Camera::fit(v, 30, 20);
-  const TriangleMesh a = uvSphere({0, 0, 0}, 9, 40, 30, {1, 0.2f, 0.2f}, 0.5f);
+  SphereInBlob scene;
+  const Volume& v = scene.v;
+  RenderOptions& o = scene.o;
+  const TriangleMesh& a = scene.a;
   TriangleMesh moved = a, recoloured = a, clearer = a;
   for (glm::vec3& p : moved.vertices) p += glm::vec3(3, -2, 1);
   recoloured.color = {0.2f, 0.3f, 1};
@@ -223,7 +232,7 @@ TEST(Geometry, ARendererDrawsTheMeshesOfEachFrame) {
   const Renderer kept(v);
   for (const TriangleMesh& m : {a, a, moved, recoloured, clearer, a}) {
     o.geometry.meshes = {m};
-    const Image got = kept.render(cam, o), want = Renderer(v).render(cam, o);
+    const Image got = kept.render(scene.cam, o), want = Renderer(v).render(scene.cam, o);
     EXPECT_EQ(ref::maxChannelDifference(got, want), 0.0);
   }
 }
