@@ -124,7 +124,7 @@ void marchPacketWalks(const PreparedFrame& f, const RayWalk* walks, int n, RaySe
     return marchPacket<Core>(f, n, [&](int i, int) { return walks + i; }, out, stats);
   struct Ray {
     typename Core::State state{};
-    int k;                       // its next sample
+    int k;                             // its next sample
     const GeometryHit *hit, *hitsEnd;  // the hits not composited yet
   };
   thread_local std::vector<Ray> rays;

@@ -123,15 +123,15 @@ class PreparedFrame {
   std::unique_ptr<const FrameGeometry> geometry;  // triangles or a cut plane; null: none
   simd::RunFn simdRun = nullptr;  // the mode's vector kernel for runs of samples, if any and enabled
   simd::FrameData simdFrame{};
-  // the mode's packet kernel, where it has one (with geometry, for the rays it cannot reach)
+  // the mode's packet kernel, where it has one (with geometry too: a piece between hits at a time)
   simd::PacketFn packetRun = nullptr;
   PacketCastFunction packetCast = nullptr;
-  PacketWalksFunction packetCastWalks = nullptr;  // the same from walks made already, without hits
+  PacketWalksFunction packetCastWalks = nullptr;  // the same from walks made already, their hits with them
   int packetLanes = 1;
 
  private:
-  // castMany with geometry: the rays that hit none (their walks narrowed by a
-  // clipping plane or an opaque hit another slab composites) through the packet kernel
+  // castMany with geometry: every ray through the packet kernel with the hits
+  // ray setup finds (its walk narrowed by a clipping plane or an opaque hit)
   void castManyBeside(const double* x, const double* y, int n, RaySegment* out, RenderStats& stats) const;
   void prepareWalks();
   void prepareTransferTables(const CoreEntry& core);  // the renderer's last, if made from the same inputs

@@ -80,7 +80,8 @@ struct PacketRays {
 };
 // Each ray's Accum, as arrays of PacketRays::count: the kernel goes on from
 // the fields its mode keeps (dvr: colour, transmittance and depth; mip:
-// maximum and depth; a ray with no samples yet: Accum{}'s, mip's maximum -1),
+// maximum and depth; a ray with no samples yet: its core's toAccum of an
+// empty state),
 // writes them back and leaves the others as they are. A ray continued past
 // geometry so takes the float operations of its own run through the hit.
 struct PacketAccum {
