@@ -60,8 +60,7 @@ void PreparedFrame::castManyBeside(const double* x, const double* y, int n, RayS
   thread_local std::vector<RayHits> hits;  // of the rays that hit anything
   thread_local std::vector<int> hitting;
   all.resize(std::size_t(n)), hits.clear(), hitting.clear();
-  for (int i = 0; i < n; i += simd::kPacketLanes)
-    walks(x + i, y + i, std::min(simd::kPacketLanes, n - i), all.data() + i);
+  walks(x, y, n, all.data());
   RayHits h;
   for (int i = 0; i < n; ++i) {
     if (!geometry->mayHit(x[i], y[i])) continue;
@@ -278,12 +277,15 @@ RayWalk PreparedFrame::walk(double x, double y) const {
 }
 
 void PreparedFrame::walks(const double* x, const double* y, int n, RayWalk* out) const {
-  if (walkRun_ && n <= simd::kPacketLanes) {
-    simd::WalkLanes l;
-    walkRun_(indexRays_, x, y, n, l);
+  if (walkRun_) {  // a packet's worth of walks at a time
     const glm::vec3 eye(float(indexRays_.eye[0]), float(indexRays_.eye[1]), float(indexRays_.eye[2]));
-    for (int i = 0; i < n; ++i)
-      out[i] = {eye, {l.dx[i], l.dy[i], l.dz[i]}, step, invStep_, l.t0[i], l.first[i], l.last[i], false, nullptr};
+    for (int at = 0; at < n; at += simd::kPacketLanes) {
+      const int m = std::min(simd::kPacketLanes, n - at);
+      simd::WalkLanes l;
+      walkRun_(indexRays_, x + at, y + at, m, l);
+      for (int i = 0; i < m; ++i)
+        out[at + i] = {eye, {l.dx[i], l.dy[i], l.dz[i]}, step, invStep_, l.t0[i], l.first[i], l.last[i], false, nullptr};
+    }
     return;
   }
   // the direction (forward + u right + v up) / sqrt(1 + u^2 + v^2) and its
@@ -338,8 +340,7 @@ RayWalk PreparedFrame::walk(const glm::dvec3& o, const glm::dvec3& d, const glm:
     } else {
       // samples with lo <= o + t d < hi (an infinite distance is past or
       // before every sample: sampleAtOrAfter gives kFarSamples or -kFarSamples)
-      double ta = (lo - o[a]) * inv[a], tb = std::isinf(hi) ? (d[a] > 0 ? INFINITY : -INFINITY)
-                                                            : (hi - o[a]) * inv[a];
+      const double ta = (lo - o[a]) * inv[a], tb = (hi - o[a]) * inv[a];  // hi infinite: tb too
       if (d[a] > 0) {
         w.first = std::max(w.first, w.sampleAtOrAfter(ta));
         w.last = std::min(w.last, w.sampleAtOrAfter(tb) - 1);
