@@ -179,11 +179,7 @@ TEST(Geometry, EachRayMeetsTheTrianglesABruteForceTestFinds) {
   EXPECT_LT(psnr(Renderer(v).render(cam, bare), want), 20) << "the triangles matter";
 }
 
-// The pipeline sends a mesh to the casters when it changes, not with every
-// frame: frames with a mesh, the same again (fewer bytes by at least the
-// mesh), another, none, and the second again each give the renderer's image
-// of their own meshes.
-// A translucent blob and a translucent sphere of 2300 triangles inside it, in dvr.
+// A translucent blob and a translucent sphere of 2320 triangles inside it, in dvr.
 struct SphereInBlob {
   Volume v = test::gaussianBlob(32, VoxelType::UInt8, 7.0, 1.0);
   RenderOptions o = [] {
@@ -197,6 +193,10 @@ struct SphereInBlob {
   TriangleMesh a = uvSphere({0, 0, 0}, 9, 40, 30, {1, 0.2f, 0.2f}, 0.5f);
 };
 
+// The pipeline sends a mesh to the casters when it changes, not with every
+// frame: frames with a mesh, the same again (fewer bytes by at least the
+// mesh), another, none, and the second again each give the renderer's image
+// of their own meshes.
 TEST(Geometry, MeshesTravelOnlyWhenTheyChange) {
   SphereInBlob scene;
   const Volume& v = scene.v;
@@ -334,12 +334,7 @@ TEST(Geometry, ContoursOfASecondVolumeLieWhereItCrossesTheLevel) {
   EXPECT_GT(lit, onLine);  // two pixels wide
 }
 
-// Clipping removes exactly one side: with two blobs, one on each side of the
-// plane and apart from it, clipping shows what the volume with the removed
-// side's blob erased shows; the opposite normal keeps the other one. In each
-// mode with a packet kernel (the clipped rays hit nothing, so go through it);
-// in mip a ray with every sample clipped away is empty, not black: its colour only.
-// Bumps of radius 9 about x = -+13: nothing within 4 of x = 0.
+// Bumps of radius 9 about x = -+13 (either or both): nothing within 4 of x = 0.
 Volume twoBlobs(bool left, bool right) {
   return test::sampleFunction({48, 40, 40}, VoxelType::Float32, [=](glm::dvec3 p) {
     auto g = [&](double cx) {
@@ -350,9 +345,13 @@ Volume twoBlobs(bool left, bool right) {
   });
 }
 
+// Clipping removes exactly one side: with two blobs, one on each side of the
+// plane and apart from it, clipping shows what the volume with the removed
+// side's blob erased shows; the opposite normal keeps the other one. In each
+// mode with a packet kernel (the clipped rays hit nothing, so go through it);
+// in mip a ray with every sample clipped away is empty, not black: its colour only.
 TEST(Geometry, ClippingRemovesExactlyOneSide) {
-  auto blobs = twoBlobs;
-  Volume both = blobs(true, true);
+  const Volume both = twoBlobs(true, true);
   for (const char* mode : {"dvr-shaded", "dvr", "mip"}) {
     RenderOptions o;
     o.mode = mode;
@@ -370,13 +369,13 @@ TEST(Geometry, ClippingRemovesExactlyOneSide) {
     RenderOptions unclipped = o;
     unclipped.geometry = {};
     Image clipped = Renderer(both).render(cam, o);
-    Image leftOnly = Renderer(blobs(true, false)).render(cam, unclipped);
+    Image leftOnly = Renderer(twoBlobs(true, false)).render(cam, unclipped);
     Image bothImage = Renderer(both).render(cam, unclipped);
     EXPECT_LT(ref::maxChannelDifference(clipped, leftOnly, channels), 2.0 / 255) << mode;
     EXPECT_LT(psnr(clipped, bothImage), 30) << mode << ": the right blob must be gone";
     o.geometry.cut.normal = -o.geometry.cut.normal;
     EXPECT_LT(ref::maxChannelDifference(Renderer(both).render(cam, o),
-                                        Renderer(blobs(false, true)).render(cam, unclipped), channels),
+                                        Renderer(twoBlobs(false, true)).render(cam, unclipped), channels),
               2.0 / 255)
         << mode;
   }
