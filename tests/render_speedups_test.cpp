@@ -365,8 +365,8 @@ bool sameSegment(const RaySegment& a, const RaySegment& b) {
          a.surfaces == b.surfaces;
 }
 
-// Batches of any size (a lane per ray, the lanes past n empty; beyond the
-// lanes, each lane taking the next ray when its own is done) give each ray
+// Batches of any size (a lane per ray, a packet's lanes at a time, the lanes
+// past the last ray empty) give each ray
 // the segment it gets cast alone, bit for bit, whatever the rays: scattered
 // over and beyond the image (rays that miss the volume, rays that end at
 // once, long ones beside short ones), across empty space and a slab, 8- and

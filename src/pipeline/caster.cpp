@@ -195,17 +195,18 @@ class Caster {
     return std::move(refinement).result();
   }
   // The rays at positions of a square (indices into its (side+1)^2 grid), as
-  // one batch: a round's positions lie apart and their rays are of unlike
-  // lengths, which a batch's lanes take one after another.
+  // one batch in Z order.
   void castPositions(const SampleRect& rect, const std::vector<int>& positions, RenderStats& stats,
                      std::vector<RaySegment>& out) const {
-    const int s = grid_.spacing, row = squareSampling(spec_).side + 1;  // positions per row of the square
+    const int row = squareSampling(spec_).side + 1;  // positions per row of the square
     const int n = int(positions.size());
-    std::vector<double> x(positions.size()), y(positions.size());
-    for (int i = 0; i < n; ++i)
-      x[i] = (rect.x0 + positions[i] % row) * double(s) + 0.5, y[i] = (rect.y0 + positions[i] / row) * double(s) + 0.5;
+    std::vector<int> x(positions.size()), y(positions.size());
+    for (int i = 0; i < n; ++i) x[i] = rect.x0 + positions[i] % row, y[i] = rect.y0 + positions[i] / row;
     out.resize(positions.size());
-    frame_->castMany(x.data(), y.data(), n, out.data(), stats);
+    castInZOrder(x.data(), y.data(), n, grid_.spacing, out.data(),
+                 [&](const double* px, const double* py, int m, RaySegment* segments) {
+                   frame_->castMany(px, py, m, segments, stats);
+                 });
   }
   // The square's first round (its coarse lattice) goes to the square's
   // refiner; the master hears of it as of any unit, so that it hands out

@@ -27,11 +27,11 @@ struct PacketBatch {
   Array<int> first, last;
   Array<float> r, g, b, a, transmittance, depth, max;  // the kernel goes on from its mode's
 
-  // Room for n rays, and at least a packet's worth, each ray's accumulators
-  // at `initial`: lanes past n hold empty rays (no samples, at a position the
-  // kernel can compute), as a kernel that fills every lane at once reads them.
+  // Room for n rays in whole packets, each ray's accumulators at `initial`:
+  // lanes past n hold empty rays (no samples, at a position the kernel can
+  // compute), as a kernel that fills every lane at once reads them.
   void prepare(int n, const simd::Accum& initial) {
-    const int size = std::max(n, simd::kPacketLanes);
+    const int size = std::max(1, (n + simd::kPacketLanes - 1) / simd::kPacketLanes) * simd::kPacketLanes;
     if constexpr (Capacity == 0) {
       for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &t0, &start, &r, &g, &b, &a, &transmittance, &depth, &max})
         v->resize(std::size_t(size));
@@ -58,17 +58,20 @@ void loadRay(const PreparedFrame& f, const RayWalk& w, int j, RenderStats& stats
   B.t0[j] = w.t0, B.first[j] = k, B.last[j] = last;
 }
 
-// The packet kernel over the batch's n rays, from the accumulators they hold.
+// The packet kernel over the batch's n rays, from the accumulators they
+// hold, a packet (the frame's lanes) at a time in the batch's order: rays
+// given next to each other should lie close together.
 template <class Batch>
 void runBatch(const PreparedFrame& f, int n, RenderStats& stats, Batch& B) {
-  const simd::PacketRays P{n, B.ox.data(), B.oy.data(), B.oz.data(), B.dx.data(), B.dy.data(), B.dz.data(),
-                           B.t0.data(), B.first.data(), B.last.data(), f.step};
-  simd::PacketAccum a{B.r.data(), B.g.data(), B.b.data(), B.a.data(), B.transmittance.data(), B.depth.data(),
-                      B.max.data(), 0, 0, 0};
-  f.packetRun(f.simdFrame, P, a);
-  stats.samples += a.samples;
-  stats.samplesSkipped += a.skipped;
-  stats.raysTerminatedEarly += a.done;
+  for (int i = 0; i < n; i += f.packetLanes) {
+    const simd::PacketRays P{std::min(f.packetLanes, n - i), &B.ox[i], &B.oy[i], &B.oz[i], &B.dx[i], &B.dy[i],
+                             &B.dz[i], &B.t0[i], &B.first[i], &B.last[i], f.step};
+    simd::PacketAccum a{&B.r[i], &B.g[i], &B.b[i], &B.a[i], &B.transmittance[i], &B.depth[i], &B.max[i], 0, 0, 0};
+    f.packetRun(f.simdFrame, P, a);
+    stats.samples += a.samples;
+    stats.samplesSkipped += a.skipped;
+    stats.raysTerminatedEarly += a.done;
+  }
 }
 
 // walksOf(i, m): the walks of the batch's rays i .. i+m-1 (m at most a
@@ -92,7 +95,7 @@ void marchBatch(const PreparedFrame& f, int n, WalksOf&& walksOf, RaySegment* ou
 }
 
 // A batch of n rays: a block of pixels' on the stack, more (an adaptive
-// round's) in storage kept per thread.
+// round's, a pass's) in storage kept per thread.
 template <class Core, class WalksOf>
 void marchPacket(const PreparedFrame& f, int n, WalksOf&& walksOf, RaySegment* out, RenderStats& stats) {
   if (n <= simd::kPacketLanes) {

@@ -1,9 +1,12 @@
 #pragma once
-// Rays cast a block of 4x4 positions at a time, the blocks row by row: a
-// packet's rays (castMany) are then each other's neighbours and read the
-// same bricks. The renderer's tiles and a caster's parts are cast so.
+// Rays cast so that a packet's rays (castMany) are each other's neighbours
+// and read the same bricks: a grid's, a block of 4x4 positions at a time, the
+// blocks row by row (the renderer's tiles, a caster's parts); scattered
+// positions' in Z order (an adaptive round's).
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "vol2/renderer.h"
 
@@ -30,6 +33,40 @@ void castInBlocks(int x0, int y0, int x1, int y1, double spacing, SlotOf&& slotO
       castMany(px, py, n, segment);
       for (int i = 0; i < n; ++i) give(to[i], segment[i]);
     }
+}
+
+// The Z-order (Morton) index of a position: the bits of x and y interleaved,
+// so that positions close in the index lie close together.
+inline std::uint32_t zOrder(std::uint32_t x, std::uint32_t y) {
+  auto spread = [](std::uint32_t v) {  // bit b of the low 16 to bit 2b
+    v &= 0xFFFF;
+    v = (v | v << 8) & 0x00FF00FF, v = (v | v << 4) & 0x0F0F0F0F;
+    v = (v | v << 2) & 0x33333333, v = (v | v << 1) & 0x55555555;
+    return v;
+  };
+  return spread(x) | spread(y) << 1;
+}
+
+// Rays at scattered positions (x[i], y[i]), i < n (an adaptive round's, far
+// apart and in no useful order), as rays through (x * spacing + 0.5,
+// y * spacing + 0.5), cast in Z order so that the rays of each packet lie
+// close together: castMany(px, py, n, segments) casts them, out[i] takes
+// position i's segment.
+template <class CastMany>
+void castInZOrder(const int* x, const int* y, int n, double spacing, RaySegment* out, CastMany&& castMany) {
+  const auto count = static_cast<std::size_t>(n);
+  std::vector<std::uint64_t> order(count);  // Z index, then position
+  for (std::size_t i = 0; i < count; ++i)
+    order[i] = std::uint64_t(zOrder(std::uint32_t(x[i]), std::uint32_t(y[i]))) << 32 | i;
+  std::sort(order.begin(), order.end());
+  std::vector<double> px(count), py(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto i = std::uint32_t(order[k]);
+    px[k] = x[i] * spacing + 0.5, py[k] = y[i] * spacing + 0.5;
+  }
+  std::vector<RaySegment> segments(count);
+  castMany(px.data(), py.data(), n, segments.data());
+  for (std::size_t k = 0; k < count; ++k) out[std::uint32_t(order[k])] = segments[k];
 }
 
 }  // namespace vol2

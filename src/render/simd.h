@@ -62,15 +62,16 @@ constexpr int wholeGroups(int n) { return (n + kMaxLanes - 1) / kMaxLanes * kMax
 // that follow and calls again.
 using RunFn = int (*)(const FrameData&, const RayData&, int k, int end, Accum&, bool& done);
 
-// A batch of rays (any number) for a packet kernel: one ray per lane, the
-// lanes sampled in lockstep, ray i taking its samples first[i]..last[i] one
-// step at a time with the same float operations as its own run would
-// (first > last: none). A lane whose ray is done takes the batch's next ray,
-// so rays of unlike lengths (an adaptive round's, scattered over a square)
-// keep the lanes busy. Neighbouring pixels' rays read neighbouring voxels,
-// and each lane composites its own ray, so no lane waits on another's blend.
-// Every array holds at least kPacketLanes entries (past count: rays with no
-// samples), and the accumulators as many.
+// A packet of rays for a packet kernel, at most one per lane: the lanes
+// sampled in lockstep, ray i taking its samples first[i]..last[i] one step at
+// a time with the same float operations as its own run would (first > last:
+// none). Neighbouring pixels' rays read neighbouring voxels, and each lane
+// composites its own ray, so no lane waits on another's blend. Every array
+// holds kPacketLanes entries (past count: rays with no samples), and the
+// accumulators as many. (A lane that takes the next ray of a longer batch
+// once its own is done keeps the lanes busier, but the hand-over costs more
+// than the idle lanes: measured, such batches were 20% slower per sample on
+// a whole frame's rays and 5-10% on an adaptive frame's.)
 constexpr int kPacketLanes = kMaxLanes;
 struct PacketRays {
   int count;

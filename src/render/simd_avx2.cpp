@@ -55,7 +55,6 @@ struct Avx2 {
   static M less(F a, F b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
   static F select(M m, F a, F b) { return _mm256_blendv_ps(b, a, m); }  // m ? a : b
   // packets (simd_packet_kernels.h)
-  static I loadi(const int* p) { return _mm256_load_si256(reinterpret_cast<const I*>(p)); }
   static I loadui(const int* p) { return _mm256_loadu_si256(reinterpret_cast<const I*>(p)); }
   template <int N> static I slli(I a) { return _mm256_slli_epi32(a, N); }
   static unsigned equali(I a, I b) { return mask(_mm256_castsi256_ps(_mm256_cmpeq_epi32(a, b))); }
@@ -65,21 +64,6 @@ struct Avx2 {
   static F min(F a, F b) { return _mm256_min_ps(a, b); }
   static I choosei(unsigned m, I a, I b) {
     return _mm256_castps_si256(choose(m, _mm256_castsi256_ps(a), _mm256_castsi256_ps(b)));
-  }
-  // the lanes in m given p[0], p[1], ... in lane order (reading no more), the others 0
-  template <class T>
-  static void expandInto(unsigned m, const T* p, T (&v)[8]) {
-    for (int j = 0, i = 0; j < 8; ++j) v[j] = m >> j & 1 ? p[i++] : T(0);
-  }
-  static F expand(unsigned m, const float* p) {
-    alignas(32) float v[8];
-    expandInto(m, p, v);
-    return load(v);
-  }
-  static I expandi(unsigned m, const int* p) {
-    alignas(32) int v[8];
-    expandInto(m, p, v);
-    return loadi(v);
   }
   static I ceil(F a) { return _mm256_cvtps_epi32(_mm256_ceil_ps(a)); }
   // The four floats at table + at[j] for each lane j, as four vectors

@@ -55,7 +55,6 @@ struct Avx512 {
   static M less(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
   static F select(M m, F a, F b) { return _mm512_mask_blend_ps(m, b, a); }  // m ? a : b
   // packets (simd_packet_kernels.h)
-  static I loadi(const int* p) { return _mm512_load_si512(p); }
   static I loadui(const int* p) { return _mm512_loadu_si512(p); }
   template <int N> static I slli(I a) { return _mm512_slli_epi32(a, N); }
   static unsigned equali(I a, I b) { return _mm512_cmpeq_epi32_mask(a, b); }
@@ -64,9 +63,6 @@ struct Avx512 {
   static F div(F a, F b) { return _mm512_div_ps(a, b); }
   static F min(F a, F b) { return _mm512_min_ps(a, b); }
   static I choosei(unsigned m, I a, I b) { return _mm512_mask_blend_epi32(__mmask16(m), b, a); }
-  // the lanes in m given p[0], p[1], ... in lane order (reading no more), the others 0
-  static F expand(unsigned m, const float* p) { return _mm512_maskz_expandloadu_ps(__mmask16(m), p); }
-  static I expandi(unsigned m, const int* p) { return _mm512_maskz_expandloadu_epi32(__mmask16(m), p); }
   static I ceil(F a) { return _mm512_cvt_roundps_epi32(a, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC); }
   // The four floats at table + at[j] for each lane j, as four vectors
   // (column c: the floats table[at[j] + c]): sixteen loads, placed so that a

@@ -8,98 +8,30 @@
 // ray are those of the ray's own loop, in its order: the same image bit for bit.
 #include <bit>
 #include <cstddef>
-#include <type_traits>
 
 #include "render/simd_kernels.h"
 
 namespace vol2::simd {
 namespace {
 
-alignas(64) constexpr int kLaneNumbers[kPacketLanes] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-
-// The rays a batch hands to idle lanes: for the lanes in `lanes` (in lane
-// order) the batch's rays from `from` on, as many as there are.
+// A packet's rays in lanes (lane j walks ray j), and the positions of their
+// current samples.
 template <class V>
-struct NewRays {
-  typename V::F ox, oy, oz, dx, dy, dz, t0;
-  typename V::I first, last, ray;
-  unsigned lanes;  // those that took one
-};
-// Inlined (as scatterLanes) though reached only at a handover: a call in the
-// kernels' loops makes every vector register caller-saved there (measured:
-// adaptive levels 2-5% slower outlined).
-template <class V>
-inline NewRays<V> newRays(const PacketRays& P, int from, unsigned lanes) {
-  for (int n = std::popcount(lanes); n > P.count - from; --n)
-    lanes &= ~(1u << (31 - std::countl_zero(lanes)));  // the highest lanes go without
-  auto f = [&](const float* p) { return V::expand(lanes, p + from); };
-  auto i = [&](const int* p) { return V::expandi(lanes, p + from); };
-  return {f(P.ox), f(P.oy), f(P.oz), f(P.dx), f(P.dy), f(P.dz), f(P.t0), i(P.first), i(P.last),
-          V::addi(V::seti(from), V::expandi(lanes, kLaneNumbers)), lanes};
-}
-
-// A batch's rays in lanes, and the positions of their current samples. A
-// lane takes a ray, walks it, and (with Refill) when the ray is done and
-// enough lanes are idle, takes the batch's next one; without, the batch has
-// no more rays than lanes, and lane j walks ray j.
-template <class V, bool Refill>
 struct PacketWalk {
   using FV = typename V::F;
   using IV = typename V::I;
-  static constexpr unsigned kAll = (1u << V::kLanes) - 1;
-  // Idle lanes take new rays once this many are idle (or all are): each
-  // handover costs a blend of every lane's state.
-  static constexpr int kIdleToRefill = 2;
 
   const PacketRays& P;
   FV ox, oy, oz, dx, dy, dz, t0, step;
   IV k, last;
-  IV ray;              // the batch index of each lane's ray (without Refill: the lane's)
   unsigned going = 0;  // lanes whose ray has samples left
-  unsigned held = 0;   // lanes holding a ray whose result is not given back yet
-  int taken = 0;       // the batch's rays handed to lanes so far
-  int from = 0;        // the first of the rays the last take() handed out
   IV skipped = V::seti(0);
 
-  // Without Refill the batch's arrays hold a ray (or an empty one) for every lane.
   explicit PacketWalk(const PacketRays& P)
-      : P(P), ox(V::set(0.0f)), oy(ox), oz(ox), dx(ox), dy(ox), dz(ox), t0(ox), step(V::set(P.step)),
-        k(V::seti(0)), last(V::seti(-1)), ray(V::loadi(kLaneNumbers)) {
-    if constexpr (!Refill) {
-      ox = V::loadu(P.ox), oy = V::loadu(P.oy), oz = V::loadu(P.oz);
-      dx = V::loadu(P.dx), dy = V::loadu(P.dy), dz = V::loadu(P.dz), t0 = V::loadu(P.t0);
-      k = V::loadui(P.first), last = V::loadui(P.last);
-      going = V::greateri(V::addi(last, V::seti(1)), k), held = kAll, taken = P.count;
-    }
-  }
+      : P(P), ox(V::loadu(P.ox)), oy(V::loadu(P.oy)), oz(V::loadu(P.oz)), dx(V::loadu(P.dx)), dy(V::loadu(P.dy)),
+        dz(V::loadu(P.dz)), t0(V::loadu(P.t0)), step(V::set(P.step)), k(V::loadui(P.first)),
+        last(V::loadui(P.last)), going(V::greateri(V::addi(last, V::seti(1)), k)) {}
 
-  // The idle lanes, when it is time for them to take new rays: none while
-  // fewer than kIdleToRefill are idle and others still go, or no ray is left.
-  unsigned idle() const {
-    if (taken >= P.count) return 0;
-    const unsigned lanes = kAll & ~going;
-    return going && std::popcount(lanes) < kIdleToRefill ? 0u : lanes;
-  }
-  // The lanes in `lanes` take the batch's next rays in order, as many as are
-  // left; returns those that took one.
-  unsigned take(unsigned lanes) {
-    const NewRays<V> n = newRays<V>(P, taken, lanes);
-    const unsigned m = n.lanes;
-    from = taken;
-    ox = V::choose(m, n.ox, ox), oy = V::choose(m, n.oy, oy), oz = V::choose(m, n.oz, oz);
-    dx = V::choose(m, n.dx, dx), dy = V::choose(m, n.dy, dy), dz = V::choose(m, n.dz, dz);
-    t0 = V::choose(m, n.t0, t0);
-    k = V::choosei(m, n.first, k), last = V::choosei(m, n.last, last);
-    if constexpr (Refill) ray = V::choosei(m, n.ray, ray);
-    taken += std::popcount(m);
-    held |= m;
-    going = (going & ~m) | (m & V::greateri(V::addi(last, V::seti(1)), k));
-    return m;
-  }
-  // The accumulator `p` (a PacketAccum array) of each lane's ray: of the
-  // lanes that took a ray in the last take(), and without Refill of them all.
-  FV taking(unsigned lanes, const float* p) const { return V::expand(lanes, p + from); }
-  FV initially(const float* p) const { return Refill ? V::set(0.0f) : V::loadu(p); }
   // RayWalk::distance and RayWalk::at of each lane's sample k
   FV distance() const { return V::add(t0, V::mul(V::toFloat(k), step)); }
   // locate() at each lane's sample at distance t (its voxels are read apart, as LookFirst decides)
@@ -156,13 +88,13 @@ struct BrickPrefetch {
   static constexpr unsigned kEvery = 4;
   static constexpr int kAhead = 12;
 
-  template <class V, bool Refill>
-  void ahead(const FrameData& F, const PacketWalk<V, Refill>& w, bool normals) {
+  template <class V>
+  void ahead(const FrameData& F, const PacketWalk<V>& w, bool normals) {
     if (tick++ % kEvery != 0) return;
-    alignas(64) int at[V::kLanes], ray[V::kLanes];
-    V::storei(at, w.k), V::storei(ray, w.ray);
-    lane(F, w.P, 0, ray[0], at[0], normals);
-    lane(F, w.P, 1, ray[V::kLanes - 1], at[V::kLanes - 1], normals);
+    alignas(64) int at[V::kLanes];
+    V::storei(at, w.k);
+    lane(F, w.P, 0, 0, at[0], normals);
+    lane(F, w.P, 1, V::kLanes - 1, at[V::kLanes - 1], normals);
   }
 
  private:
@@ -233,58 +165,19 @@ inline typename V::I emptyDistance(const FrameData& F, const Lanes<V>& L) {
   return V::andi(V::template gather<1>(F.cellEmpty, L.cell), V::seti(0xFF));
 }
 
-// Hands a batch's rays to the lanes as they fall idle: `give(lanes)` writes
-// out the results of the lanes' rays, `start(lanes)` sets the lanes that took
-// a new ray to a ray's initial state.
-template <class V, bool Refill, class Give, class Start>
-inline void refill(PacketWalk<V, Refill>& w, Give&& give, Start&& start) {
-  unsigned idle = w.idle();
-  if (!idle) [[likely]] return;
-  do {
-    if (const unsigned done = w.held & idle) give(done), w.held &= ~done;
-    start(w.take(idle));
-  } while ((idle = w.idle()) != 0);
-}
-
-// Results of N kinds, a vector each.
-template <class V, int N>
-struct LaneResults {
-  typename V::F v[N];
-};
-// The lanes' values written to out[c][ray of the lane].
-template <class V, int N>
-inline void scatterLanes(unsigned lanes, typename V::I ray, LaneResults<V, N> v, float* const (&out)[N]) {
-  alignas(64) float at[N][V::kLanes];
-  alignas(64) int rays[V::kLanes];
-  V::storei(rays, ray);
-  for (int c = 0; c < N; ++c) V::store(at[c], v.v[c]);
-  for (; lanes; lanes &= lanes - 1) {
-    const int j = std::countr_zero(lanes), i = rays[j];
-    for (int c = 0; c < N; ++c) out[c][i] = at[c][j];
-  }
-}
-
-// ... at once for a walk without Refill (lane j: ray j, every lane's slot there).
-template <bool Refill, class V, int N>
-inline void giveLanes(const PacketWalk<V, Refill>& w, unsigned lanes, const LaneResults<V, N>& v, float* const (&out)[N]) {
-  if constexpr (Refill) scatterLanes<V, N>(lanes, w.ray, v, out);
-  else
-    for (int c = 0; c < N; ++c) V::storeu(out[c], v.v[c]);
-}
-
 // dvr (FrontToBack::add per lane), and with Shaded dvr-shaded.
 // With Skip (FrameData::cellEmpty), lanes in inactive cells leap over the empty block around them.
-// Flattened, as mipPacket: four variants of each kernel are past what GCC
-// inlines on its own, and a helper left outlined would take a sample's state
-// through memory.
-template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
+// Flattened, as mipPacket: the kernels' variants are past what GCC inlines
+// on its own, and a helper left outlined would take a sample's state through
+// memory.
+template <class V, bool Wide, bool Shaded, bool Skip>
 [[gnu::flatten]] void compositePacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
-  PacketWalk<V, Refill> w(P);
+  PacketWalk<V> w(P);
   const FV one = V::set(1.0f), half = V::set(0.5f), floor = V::set(F.transmittanceFloor),
            inf = V::set(kInf);
-  FV r = w.initially(out.r), g = w.initially(out.g), b = w.initially(out.b), a = w.initially(out.a),
-     transmittance = w.initially(out.transmittance), depth = w.initially(out.depth);
+  FV r = V::loadu(out.r), g = V::loadu(out.g), b = V::loadu(out.b), a = V::loadu(out.a),
+     transmittance = V::loadu(out.transmittance), depth = V::loadu(out.depth);
   std::uint64_t samples = 0, done = 0;
   Lanes<V> L;
   // With Skip: the lanes' cells' emptyDistance, read before their voxels or
@@ -294,23 +187,12 @@ template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
   LookFirst<V> look;
   auto cells = [&] { reach = emptyDistance<V>(F, L); };
   auto inactive = [&] { return ~V::equali(reach, V::seti(0)) & w.going; };
-  auto give = [&](unsigned lanes) {
-    giveLanes<Refill>(w, lanes, LaneResults<V, 6>{{r, g, b, a, transmittance, depth}},
-                      {out.r, out.g, out.b, out.a, out.transmittance, out.depth});
-  };
-  auto start = [&](unsigned lanes) {
-    r = V::choose(lanes, w.taking(lanes, out.r), r), g = V::choose(lanes, w.taking(lanes, out.g), g);
-    b = V::choose(lanes, w.taking(lanes, out.b), b), a = V::choose(lanes, w.taking(lanes, out.a), a);
-    transmittance = V::choose(lanes, w.taking(lanes, out.transmittance), transmittance);
-    depth = V::choose(lanes, w.taking(lanes, out.depth), depth);
-  };
   auto next = [&] {
     const unsigned leaping = Skip ? look.leap(cells, inactive) : 0u;  // reads reach first: its own statement
     w.next(leaping, L, reach);
-    if constexpr (Refill) refill(w, give, start);
   };
   BrickPrefetch<Wide> prefetch;
-  for (refill(w, give, start); w.going; next()) {
+  for (; w.going; next()) {
     prefetch.ahead(F, w, Shaded);
     const FV t = w.distance();
     w.locateAt(F, t, L);
@@ -344,7 +226,8 @@ template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
     const unsigned stops = V::notGreater(transmittance, floor) & show;
     done += unsigned(std::popcount(stops)), w.going &= ~stops;
   }
-  give(w.held);
+  V::storeu(out.r, r), V::storeu(out.g, g), V::storeu(out.b, b), V::storeu(out.a, a);
+  V::storeu(out.transmittance, transmittance), V::storeu(out.depth, depth);
   out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
@@ -352,27 +235,20 @@ template <class V, bool Wide, bool Shaded, bool Skip, bool Refill>
 // ray stops once its maximum reaches the top of the range.
 // With Skip (FrameData::cellHi), lanes in cells that cannot raise their
 // maximum leap to the cell's end (and, as LookFirst tells, are not read).
-template <class V, bool Wide, bool Skip, bool Refill>
+template <class V, bool Wide, bool Skip>
 [[gnu::flatten]] void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
-  PacketWalk<V, Refill> w(P);
+  PacketWalk<V> w(P);
   const FV top = V::set(F.maxCode);
-  FV max = w.initially(out.max), depth = w.initially(out.depth), hi = top;
+  FV max = V::loadu(out.max), depth = V::loadu(out.depth), hi = top;
   std::uint64_t samples = 0, done = 0;
   Lanes<V> L;
   LookFirst<V> look;
   auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
   auto below = [&] { return V::notGreater(hi, max) & w.going; };  // lanes whose cell's highest code is <= their maximum
-  auto give = [&](unsigned lanes) { giveLanes<Refill>(w, lanes, LaneResults<V, 2>{{max, depth}}, {out.max, out.depth}); };
-  auto start = [&](unsigned lanes) {
-    max = V::choose(lanes, w.taking(lanes, out.max), max), depth = V::choose(lanes, w.taking(lanes, out.depth), depth);
-  };
-  auto next = [&] {
-    w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1));
-    if constexpr (Refill) refill(w, give, start);
-  };
+  auto next = [&] { w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1)); };
   BrickPrefetch<Wide> prefetch;
-  for (refill(w, give, start); w.going; next()) {
+  for (; w.going; next()) {
     prefetch.ahead(F, w, false);
     const FV t = w.distance();
     w.locateAt(F, t, L);
@@ -384,29 +260,20 @@ template <class V, bool Wide, bool Skip, bool Refill>
     const unsigned stops = V::notLess(max, top) & w.going;
     done += unsigned(std::popcount(stops)), w.going &= ~stops;
   }
-  give(w.held);
+  V::storeu(out.max, max), V::storeu(out.depth, depth);
   out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
-// The packet kernels as PacketFn: skipping where the frame judges cells,
-// handing rays over to idle lanes where the batch has more rays than lanes
-// (a block's rays fill the lanes once, and its loop does without the check).
-// run(skip, refill) is given the two as compile-time constants.
-template <class V, class Run>
-void withPacketVariant(const FrameData& F, const PacketRays& P, Run&& run) {
-  using Yes = std::true_type;
-  using No = std::false_type;
-  const bool many = P.count > V::kLanes;
-  if (F.cellActive) many ? run(Yes{}, Yes{}) : run(Yes{}, No{});
-  else many ? run(No{}, Yes{}) : run(No{}, No{});
-}
+// The packet kernels as PacketFn, skipping where the frame judges cells.
 template <class V, bool Wide, bool Shaded>
 void compositePacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
-  withPacketVariant<V>(F, P, [&](auto skip, auto refill) { compositePacket<V, Wide, Shaded, skip, refill>(F, P, out); });
+  if (F.cellActive) compositePacket<V, Wide, Shaded, true>(F, P, out);
+  else compositePacket<V, Wide, Shaded, false>(F, P, out);
 }
 template <class V, bool Wide>
 void mipPacketOf(const FrameData& F, const PacketRays& P, PacketAccum& out) {
-  withPacketVariant<V>(F, P, [&](auto skip, auto refill) { mipPacket<V, Wide, skip, refill>(F, P, out); });
+  if (F.cellActive) mipPacket<V, Wide, true>(F, P, out);
+  else mipPacket<V, Wide, false>(F, P, out);
 }
 
 template <class V>
