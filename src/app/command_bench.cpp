@@ -182,6 +182,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
     for (const char* adaptive : {"off", "full", "partial"})
       for (int level = from; level >= to; level /= 2) {
         if (level == from && std::string(adaptive) != "off") continue;  // nothing to refine at the first level
+        if (!cl.adaptive.empty() && cl.adaptive != adaptive) continue;  // --adaptive: that sampling's rows only
         FrameRequest request;
         request.spacing = level, request.adaptive = adaptive, request.adaptiveFrom = adaptiveStart(level, from);
         request.threshold = cl.threshold, request.filter = cl.filter;

@@ -154,7 +154,8 @@ pipeline:
   --bypass master,casters,compositors,resampler   --overlay load
 bench:
   --frames N --orbit-step D --modes LIST --path direct|pipeline|both --bypass-tables
-  --levels (frames/s and PSNR per refinement level of --refine, adaptive off/full/partial; --frames-out DIR)
+  --levels (frames/s and PSNR per refinement level of --refine, adaptive off/full/partial or
+            only --adaptive's; --frames-out DIR)
 serve:
   --port N (0: any free port) --host ADDRESS --web DIR (the page) --fixed-shape (pages may not change casters)
 )";
