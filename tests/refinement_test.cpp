@@ -150,6 +150,61 @@ TEST(RefinementSchedule, AdaptiveGoesFromTheMovingLevelStraightToTheFinestThenTo
   EXPECT_EQ(sampling, (std::vector<std::string>{"full"}));
 }
 
+// A viewer reports each frame's time. A pause whose adaptive frame took as
+// long as the exact frame that completed it (which casts the other two
+// thirds of the rays) goes to the whole frame next, cast every pixel and
+// converged at once; it stays there while the adaptive frame would come less
+// than a quarter sooner, tries the adaptive one again every 8th pause, and
+// returns to it once it is clearly quicker. Where it is (or nothing is
+// reported) every pause is adaptive, then exact.
+TEST(RefinementSchedule, APauseSkipsAnAdaptiveFrameThatIsNoSoonerThanTheWholeOne) {
+  InteractionSettings s;
+  s.coarsest = 16, s.finest = 1, s.rockFrames = 0, s.adaptive = "partial";
+  RefinementSchedule schedule(s);
+  // one pause after a move: its frames at rest ("adaptive", "completion", "whole"), each
+  // reported as taking the given seconds
+  auto pause = [&](double adaptive, double completion, double whole) {
+    schedule.viewChanged();
+    std::vector<std::string> kinds;
+    while (auto st = schedule.next()) {
+      const FrameRequest& q = st->request;
+      if (q.spacing != 1) {
+        schedule.took(*st, 0.004);  // the moving frame
+        continue;
+      }
+      const std::string kind = q.adaptive != "off" ? "adaptive" : q.reuseAdaptive ? "completion" : "whole";
+      kinds.push_back(kind);
+      if (kind == "whole") {
+        EXPECT_EQ(q.reuseSpacing, 0) << "the moving frames' samples are partly filled in";
+        EXPECT_TRUE(st->converged);
+      }
+      schedule.took(*st, kind == "adaptive" ? adaptive : kind == "completion" ? completion : whole);
+    }
+    return kinds;
+  };
+  using Kinds = std::vector<std::string>;
+  const Kinds adaptiveThenExact{"adaptive", "completion"}, whole{"whole"};
+  // quicker than what it leaves to cast: adaptive, pause after pause
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(pause(0.010, 0.019, 0.022), adaptiveThenExact) << k;
+  // as slow as the rest (a noisy CT): the next pause goes to the whole frame
+  EXPECT_EQ(pause(0.033, 0.024, 0.035), adaptiveThenExact);
+  EXPECT_EQ(pause(0.033, 0.024, 0.035), whole);
+  // 33 ms is not a quarter sooner than 35: whole, and the adaptive frame tried on the 8th pause
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(pause(0.033, 0.024, 0.035), whole) << k;
+  EXPECT_EQ(pause(0.020, 0.024, 0.035), adaptiveThenExact) << "tried again";
+  // it came at 20 ms, well before 35: adaptive again
+  EXPECT_EQ(pause(0.020, 0.024, 0.035), adaptiveThenExact);
+  // without reports nothing changes
+  RefinementSchedule unreported(s);
+  for (int k = 0; k < 3; ++k) {
+    unreported.viewChanged();
+    Kinds kinds;
+    while (auto st = unreported.next())
+      if (st->request.spacing == 1) kinds.push_back(st->request.adaptive != "off" ? "adaptive" : "completion");
+    EXPECT_EQ(kinds, adaptiveThenExact);
+  }
+}
+
 TEST(Refinement, LevelsReuseCoarserSamplesAndConvergeToTheFullImage) {
   Volume v = blobs();
   RenderOptions o = options(v);

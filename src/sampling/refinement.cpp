@@ -23,12 +23,40 @@ void RefinementSchedule::viewChanged() {
   level_ = settings_.adaptive == "off" ? settings_.coarsest : std::max(settings_.finest, settings_.coarsest / 4);
   phaseFrames_ = 0;
   rock_ = 0;
+  pauseAdaptive_ = true;
 }
 
 RefinementSchedule::State RefinementSchedule::afterFinest() const {
-  if (settings_.exactAtRest && !castsEveryPixel(settings_.adaptive, settings_.finest, settings_.coarsest))
+  if (settings_.exactAtRest && pauseAdaptive_ &&
+      !castsEveryPixel(settings_.adaptive, settings_.finest, settings_.coarsest))
     return State::Completing;
   return settings_.rockFrames > 0 ? State::Rocking : State::Done;
+}
+
+void RefinementSchedule::took(const Step& step, double seconds) {
+  const FrameRequest& q = step.request;
+  if (step.rockFrame >= 0 || q.spacing != settings_.finest || settings_.adaptive == "off") return;
+  if (q.adaptive != "off") costs_.adaptive = seconds;
+  else if (q.reuseAdaptive) costs_.completion = seconds;
+  else costs_.whole = seconds;
+}
+
+// Until a pause's adaptive frame and its completion have been seen, it is
+// sampled adaptively. Then while the adaptive frame took less than the
+// completion (which casts the other two thirds of the rays or more); once a
+// pause went to the whole frame, while it takes less than kSooner of that
+// (a quicker first image is worth the completion after it). Where both have
+// been seen, the choice not made is tried again every kRetry pauses.
+bool RefinementSchedule::adaptiveAtRest() {
+  constexpr double kSooner = 0.75;
+  constexpr int kRetry = 8;
+  PauseCosts& c = costs_;
+  if (!settings_.exactAtRest || c.adaptive == 0 || (c.whole == 0 && c.completion == 0)) return true;
+  if (c.whole == 0) return c.adaptive < c.completion;
+  const bool adaptive = c.adaptive < kSooner * c.whole;
+  if (++c.sinceOtherTried < kRetry) return adaptive;
+  c.sinceOtherTried = 0;
+  return !adaptive;
 }
 
 std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
@@ -60,6 +88,9 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
         step.request.reuseSpacing = adaptive ? 0 : level_;
         level_ = adaptive ? settings_.finest : level_ / 2;
         step.request.spacing = level_;
+        // or the whole frame, where the adaptive one proved no sooner (the
+        // moving frames' samples are partly filled in: nothing to reuse)
+        if (adaptive && !(pauseAdaptive_ = adaptiveAtRest())) step.request.adaptive = "off";
         if (level_ == settings_.finest) state_ = afterFinest();
         break;
       }

@@ -59,18 +59,35 @@ class RefinementSchedule {
   void viewChanged();  // the next frame starts over at the coarsest level
   // The next frame to render, or nothing once the cine loop is complete.
   std::optional<Step> next();
+  // How long the frame of `step` took to render (a viewer reports each). With
+  // adaptive sampling and exactAtRest, a pause then weighs its adaptive frame
+  // against the finest frame cast whole: on data whose refined rays carry
+  // most of the samples (a noisy CT) the adaptive frame is no sooner than the
+  // whole one and only delays it, and the pause goes to the whole frame.
+  void took(const Step& step, double seconds);
   bool converged() const { return state_ == State::Rocking || state_ == State::Done; }
   const InteractionSettings& settings() const { return settings_; }
 
  private:
   enum class State { Moving, Filling, Refining, Completing, Rocking, Done };
   State afterFinest() const;  // what follows the finest level's frame
+  bool adaptiveAtRest();       // whether this pause's finest frame is sampled adaptively
   InteractionSettings settings_;
   State state_ = State::Moving;
   int level_ = 0;       // current spacing
   int phaseFrames_ = 0; // coarse frames since the view changed
   int frameCounter_ = 0;
   int rock_ = 0;
+  // Seconds the last pause's frames took (0: not seen yet): its adaptive
+  // finest frame, the exact frame that completed it, and the finest frame
+  // cast whole where a pause went straight to it; pauses since the choice
+  // not made was last tried (it is tried again now and then, as a view's
+  // cost changes).
+  struct PauseCosts {
+    double adaptive = 0, completion = 0, whole = 0;
+    int sinceOtherTried = 0;
+  } costs_;
+  bool pauseAdaptive_ = true;  // this pause's choice
 };
 
 }  // namespace vol2

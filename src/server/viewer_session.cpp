@@ -245,7 +245,8 @@ void ViewerSession::restart(unsigned changes, const ViewerSettings& current) {
     r.pipeline.reset();  // the old nodes stop before the new ones start
     r.pipeline = std::make_unique<Pipeline>(volume_, current.shape);
   }
-  if (!r.schedule || (changes & ScheduleChange))
+  // a new schedule also where the frames' costs change (what it learnt of them goes)
+  if (!r.schedule || (changes & (ScheduleChange | RenderChange | ShapeChange)))
     r.schedule = std::make_unique<RefinementSchedule>(current.interaction);
   r.schedule->viewChanged();
   r.cine.clear();
@@ -263,6 +264,7 @@ void ViewerSession::renderNext(const ViewerSettings& current, std::uint64_t vers
   Camera camera = current.camera;
   if (step->rockFrame >= 0) camera.azimuth(step->rockAzimuth);
   FrameResult f = r.pipeline->render(camera, current.options, step->request);
+  r.schedule->took(*step, f.stats.frameSeconds);
   if (current.overlay) drawLoadOverlay(f.image, f, current.shape.balance);
   const InteractionSettings& in = current.interaction;
   const bool fine = step->request.spacing == in.finest;
