@@ -94,7 +94,7 @@ struct BrickPrefetch {
     alignas(64) int at[V::kLanes];
     V::storei(at, w.k);
     lane(F, w.P, 0, 0, at[0], normals);
-    lane(F, w.P, 1, V::kLanes - 1, at[V::kLanes - 1], normals);
+    lane(F, w.P, 1, w.P.count - 1, at[w.P.count - 1], normals);  // the packet's last ray
   }
 
  private:
