@@ -142,6 +142,24 @@ INSTANTIATE_TEST_SUITE_P(Modes, EmptySpaceSkipping,
 // [0, 8]); every cell after it holds only values above 7.8 and is skipped.
 // A ray along +x has samples at x = 7.5 and 8.0 around the crossing: the
 // crossing belongs to the step that ends at the first sample of a skipped cell.
+// A transfer function under which no cell can show: nothing is sampled at
+// all (every ray clipped to an empty box of active cells), scalar and in
+// packets, and the image is the background (the rays through the volume's
+// first cells included, which a box made from no cell once took in).
+TEST(EmptySpaceSkipping, NoActiveCellNothingSampled) {
+  Volume v = test::gaussianBlob(40, VoxelType::UInt8, 8.0, 255.0);
+  Renderer r(v);
+  RenderOptions o = optionsFor("dvr", 0, 255);
+  o.tf.opacity = {{0, 0}, {255, 0}};
+  for (bool simd : {false, true}) {
+    o.simd = simd;
+    const Rendered run = render(r, Camera::fit(v, 30, 20), o);
+    EXPECT_EQ(run.stats.samples, 0u) << "simd " << simd;
+    EXPECT_GT(run.stats.samplesSkipped, 0u);
+    for (const glm::vec4& p : run.img.rgba) ASSERT_EQ(p, glm::vec4(0)) << "simd " << simd;
+  }
+}
+
 TEST(EmptySpaceSkipping, IsoCrossingInTheLastStepBeforeASkippedCell) {
   Volume v = test::rampX({40, 33, 33}, VoxelType::UInt8);
   Renderer r(v);

@@ -219,6 +219,10 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
   // transfer function): only for the cores whose packets read it
   if (core.leapsEmptyBlocks) t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
   t.activeBoxClips = lo != glm::ivec3(0) || hi != c.cells - 1;
+  if (lo.x > hi.x) {  // no cell active: an empty box, which clipToActive clips every ray to
+    t.activeLo = glm::vec3(1), t.activeHi = glm::vec3(0);
+    return;
+  }
   // a cell's samples lie in [8c, 8c+8) along each axis
   t.activeLo = glm::vec3(lo * Macrocells::kCell) - 1.0f;
   t.activeHi = glm::vec3((hi + 1) * Macrocells::kCell) + 1.0f;
@@ -227,6 +231,10 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
 void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const {
   const TransferTables& t = *tables_;
   if (!t.activeBoxClips) return;
+  if (t.activeLo.x > t.activeHi.x) {  // no active cell at all: nothing to sample
+    first = last + 1;
+    return;
+  }
   float t0 = -std::numeric_limits<float>::infinity(), t1 = std::numeric_limits<float>::infinity();
   for (int a = 0; a < 3; ++a) {
     const float o = w.origin[a], d = w.direction[a];
@@ -238,7 +246,7 @@ void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const 
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta), t1 = std::min(t1, tb);
   }
-  if (!(t0 <= t1)) {  // misses the box (no active cell at all: an empty lo..hi)
+  if (!(t0 <= t1)) {  // misses the box
     first = last + 1;
     return;
   }
