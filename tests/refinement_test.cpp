@@ -194,6 +194,11 @@ TEST(RefinementSchedule, APauseSkipsAnAdaptiveFrameThatIsNoSoonerThanTheWholeOne
   EXPECT_EQ(pause(0.020, 0.024, 0.035), adaptiveThenExact) << "tried again";
   // it came at 20 ms, well before 35: adaptive again
   EXPECT_EQ(pause(0.020, 0.024, 0.035), adaptiveThenExact);
+  // slow again, then new colours: what was learnt goes, the next pause is adaptive
+  EXPECT_EQ(pause(0.033, 0.024, 0.035), adaptiveThenExact);
+  schedule.costsChanged();
+  EXPECT_EQ(pause(0.033, 0.024, 0.035), adaptiveThenExact);
+  EXPECT_EQ(pause(0.033, 0.024, 0.035), whole);
   // without reports nothing changes
   RefinementSchedule unreported(s);
   for (int k = 0; k < 3; ++k) {

@@ -65,6 +65,7 @@ class RefinementSchedule {
   // most of the samples (a noisy CT) the adaptive frame is no sooner than the
   // whole one and only delays it, and the pause goes to the whole frame.
   void took(const Step& step, double seconds);
+  void costsChanged() { costs_ = {}; }  // what it learnt of them no longer holds (new colours, size, nodes)
   bool converged() const { return state_ == State::Rocking || state_ == State::Done; }
   const InteractionSettings& settings() const { return settings_; }
 

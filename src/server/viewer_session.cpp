@@ -245,9 +245,9 @@ void ViewerSession::restart(unsigned changes, const ViewerSettings& current) {
     r.pipeline.reset();  // the old nodes stop before the new ones start
     r.pipeline = std::make_unique<Pipeline>(volume_, current.shape);
   }
-  // a new schedule also where the frames' costs change (what it learnt of them goes)
-  if (!r.schedule || (changes & (ScheduleChange | RenderChange | ShapeChange)))
+  if (!r.schedule || (changes & ScheduleChange))
     r.schedule = std::make_unique<RefinementSchedule>(current.interaction);
+  if (changes & (RenderChange | ShapeChange)) r.schedule->costsChanged();
   r.schedule->viewChanged();
   r.cine.clear();
   r.cineNext = 0;
