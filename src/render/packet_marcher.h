@@ -31,7 +31,7 @@ struct PacketBatch {
   // lanes past n hold empty rays (no samples, at a position the kernel can
   // compute), as a kernel that fills every lane at once reads them.
   void prepare(int n, const simd::Accum& initial) {
-    const int size = std::max(1, (n + simd::kPacketLanes - 1) / simd::kPacketLanes) * simd::kPacketLanes;
+    const int size = std::max(simd::kPacketLanes, simd::wholeGroups(n));
     if constexpr (Capacity == 0) {
       for (auto* v : {&ox, &oy, &oz, &dx, &dy, &dz, &t0, &start, &r, &g, &b, &a, &transmittance, &depth, &max})
         v->resize(std::size_t(size));

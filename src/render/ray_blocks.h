@@ -55,16 +55,18 @@ inline std::uint32_t zOrder(std::uint32_t x, std::uint32_t y) {
 template <class CastMany>
 void castInZOrder(const int* x, const int* y, int n, double spacing, RaySegment* out, CastMany&& castMany) {
   const auto count = static_cast<std::size_t>(n);
-  std::vector<std::uint64_t> order(count);  // Z index, then position
+  // kept per thread: a frame casts thousands of rounds
+  thread_local std::vector<std::uint64_t> order;  // Z index, then position
+  thread_local std::vector<double> px, py;
+  thread_local std::vector<RaySegment> segments;
+  order.resize(count), px.resize(count), py.resize(count), segments.resize(count);
   for (std::size_t i = 0; i < count; ++i)
     order[i] = std::uint64_t(zOrder(std::uint32_t(x[i]), std::uint32_t(y[i]))) << 32 | i;
   std::sort(order.begin(), order.end());
-  std::vector<double> px(count), py(count);
   for (std::size_t k = 0; k < count; ++k) {
     const auto i = std::uint32_t(order[k]);
     px[k] = x[i] * spacing + 0.5, py[k] = y[i] * spacing + 0.5;
   }
-  std::vector<RaySegment> segments(count);
   castMany(px.data(), py.data(), n, segments.data());
   for (std::size_t k = 0; k < count; ++k) out[std::uint32_t(order[k])] = segments[k];
 }

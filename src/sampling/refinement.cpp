@@ -23,12 +23,10 @@ void RefinementSchedule::viewChanged() {
   level_ = settings_.adaptive == "off" ? settings_.coarsest : std::max(settings_.finest, settings_.coarsest / 4);
   phaseFrames_ = 0;
   rock_ = 0;
-  pauseAdaptive_ = true;
 }
 
-RefinementSchedule::State RefinementSchedule::afterFinest() const {
-  if (settings_.exactAtRest && pauseAdaptive_ &&
-      !castsEveryPixel(settings_.adaptive, settings_.finest, settings_.coarsest))
+RefinementSchedule::State RefinementSchedule::afterFinest(const std::string& sampling) const {
+  if (settings_.exactAtRest && !castsEveryPixel(sampling, settings_.finest, settings_.coarsest))
     return State::Completing;
   return settings_.rockFrames > 0 ? State::Rocking : State::Done;
 }
@@ -90,11 +88,11 @@ std::optional<RefinementSchedule::Step> RefinementSchedule::next() {
         step.request.spacing = level_;
         // or the whole frame, where the adaptive one proved no sooner (the
         // moving frames' samples are partly filled in: nothing to reuse)
-        if (adaptive && !(pauseAdaptive_ = adaptiveAtRest())) step.request.adaptive = "off";
-        if (level_ == settings_.finest) state_ = afterFinest();
+        if (adaptive && !adaptiveAtRest()) step.request.adaptive = "off";
+        if (level_ == settings_.finest) state_ = afterFinest(step.request.adaptive);
         break;
       }
-      state_ = afterFinest();
+      state_ = afterFinest(settings_.adaptive);
       return next();
     case State::Completing:
       // what the adaptive frame before cast (its squares' first lattice

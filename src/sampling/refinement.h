@@ -71,8 +71,9 @@ class RefinementSchedule {
 
  private:
   enum class State { Moving, Filling, Refining, Completing, Rocking, Done };
-  State afterFinest() const;  // what follows the finest level's frame
-  bool adaptiveAtRest();       // whether this pause's finest frame is sampled adaptively
+  // what follows the finest level's frame, sampled so (off: every pixel cast)
+  State afterFinest(const std::string& sampling) const;
+  bool adaptiveAtRest();  // whether this pause's finest frame is sampled adaptively
   InteractionSettings settings_;
   State state_ = State::Moving;
   int level_ = 0;       // current spacing
@@ -88,7 +89,6 @@ class RefinementSchedule {
     double adaptive = 0, completion = 0, whole = 0;
     int sinceOtherTried = 0;
   } costs_;
-  bool pauseAdaptive_ = true;  // this pause's choice
 };
 
 }  // namespace vol2
