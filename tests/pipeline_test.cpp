@@ -164,18 +164,27 @@ TEST(Pipeline, SquaresGoOutInDescendingPreviousCost) {
   o.stepVoxels = 0.125;
   vol2::Camera cam = vol2::Camera::fit(v);
   vol2::Pipeline pipeline(v, {2, 4, 1, vol2::Balance::Squares});
-  vol2::FrameResult first = pipeline.render(cam, o);
-  vol2::FrameResult second = pipeline.render(cam, o);
-  const auto& order = second.stats.handedOut[0];
-  ASSERT_EQ(int(order.size()), first.stats.units);
-  for (std::size_t i = 1; i < order.size(); ++i)
-    EXPECT_GE(first.stats.unitCost[order[i - 1]], first.stats.unitCost[order[i]]) << "position " << i;
+  std::vector<vol2::FrameResult> frames;
+  for (int f = 0; f < 3; ++f) frames.push_back(pipeline.render(cam, o));
+  const int units = frames[0].stats.units;
+  for (std::size_t f = 1; f < frames.size(); ++f) {
+    const auto& order = frames[f].stats.handedOut[0];
+    const auto& before = frames[f - 1].stats.unitCost;
+    ASSERT_EQ(int(order.size()), units);
+    for (std::size_t i = 1; i < order.size(); ++i)
+      EXPECT_GE(before[order[i - 1]], before[order[i]]) << "frame " << f << ", position " << i;
+  }
   // the cost sits where the material is: the top-left quarter's squares together cost more
-  // than all the others (summed, so that one preempted square cannot decide it)
+  // than all the others (summed, so that one preempted square cannot decide it; each
+  // square's least time over the frames, so that a square preempted on a loaded machine
+  // does not count its wait as its cost)
   const int columns = 256 / 64;
   double corner = 0, rest = 0;
-  for (int u = 0; u < first.stats.units; ++u)
-    (u % columns <= 1 && u / columns <= 1 ? corner : rest) += first.stats.unitCost[u];
+  for (int u = 0; u < units; ++u) {
+    double least = frames[0].stats.unitCost[u];
+    for (const auto& f : frames) least = std::min(least, f.stats.unitCost[u]);
+    (u % columns <= 1 && u / columns <= 1 ? corner : rest) += least;
+  }
   EXPECT_GT(corner, rest);
 }
 
