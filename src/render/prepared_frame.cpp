@@ -219,10 +219,8 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
   // transfer function): only for the cores whose packets read it
   if (core.leapsEmptyBlocks) t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
   t.activeBoxClips = lo != glm::ivec3(0) || hi != c.cells - 1;
-  if (lo.x > hi.x) {  // no cell active: an empty box, which clipToActive clips every ray to
-    t.activeLo = glm::vec3(1), t.activeHi = glm::vec3(0);
-    return;
-  }
+  t.anyActive = lo.x <= hi.x;
+  if (!t.anyActive) return;
   // a cell's samples lie in [8c, 8c+8) along each axis
   t.activeLo = glm::vec3(lo * Macrocells::kCell) - 1.0f;
   t.activeHi = glm::vec3((hi + 1) * Macrocells::kCell) + 1.0f;
@@ -231,7 +229,7 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
 void PreparedFrame::clipToActive(const RayWalk& w, int& first, int& last) const {
   const TransferTables& t = *tables_;
   if (!t.activeBoxClips) return;
-  if (t.activeLo.x > t.activeHi.x) {  // no active cell at all: nothing to sample
+  if (!t.anyActive) {  // nothing to sample
     first = last + 1;
     return;
   }

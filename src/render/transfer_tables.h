@@ -33,7 +33,8 @@ struct TransferTables {
   std::vector<std::uint8_t> cellActive;  // per macrocell: can a sample inside it contribute?
   std::vector<std::uint8_t> cellEmpty;   // per macrocell: emptyDistance (0: active); empty unless the core leaps by it
   // the box around the active cells, one voxel wider (index space); clips: it leaves out some cells
-  bool activeBoxClips = false;
+  // (or there is no active cell, anyActive false: nothing to sample)
+  bool activeBoxClips = false, anyActive = true;
   glm::vec3 activeLo{0}, activeHi{0};
 
   // any bin in [lo, hi] with an opacity above zero
