@@ -134,6 +134,35 @@ TEST_P(EmptySpaceSkipping, RealDataImageIdenticalMaxDifferenceBelow1e6) {
   expectSkippingChangesNothing({"HeadMRVolume", std::move(v), cam}, GetParam());
 }
 
+// 16^3 blocks of zeros in a volume of 200s, every other block (a checker
+// board): each block's first 8^3 cell (its voxels and the next plane, all
+// zeros) is inactive, 32 cells of 512, all inside the box of the active ones.
+// Where so few of the box's cells are inactive, rays are not led through the
+// cells (reading them costs more than the samples it passes over): nothing is
+// skipped, and the image and the samples are those without skipping.
+TEST(EmptySpaceSkipping, ABoxOfNearlyAllActiveCellsIsNotLeapedThrough) {
+  Volume v = Volume::allocate({64, 64, 64}, VoxelType::UInt8);
+  for (int k = 0; k < 64; ++k)
+    for (int j = 0; j < 64; ++j)
+      for (int i = 0; i < 64; ++i)
+        v.voxels<std::uint8_t>()[v.index(i, j, k)] = (i / 16 + j / 16 + k / 16) % 2 == 0 ? 0 : 200;
+  Renderer r(v);
+  for (const char* mode : {"dvr", "dvr-shaded"})
+    for (bool simd : {false, true}) {
+      RenderOptions o = optionsFor(mode, 0, 200);
+      o.earlyTermination = false;  // rays cross the whole volume and its holes
+      o.simd = simd;
+      o.emptySpaceSkipping = false;
+      const Rendered off = render(r, Camera::fit(v, 30, 20), o);
+      o.emptySpaceSkipping = true;
+      const Rendered on = render(r, Camera::fit(v, 30, 20), o);
+      const std::string what = std::string(mode) + (simd ? ", simd" : ", scalar");
+      EXPECT_EQ(on.stats.samplesSkipped, 0u) << what;
+      EXPECT_EQ(on.stats.samples, off.stats.samples) << what;
+      EXPECT_EQ(ref::maxChannelDifference(on.img, off.img), 0.0) << what;
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Modes, EmptySpaceSkipping,
                          ::testing::Values("dvr", "dvr-shaded", "iso", "mip"),
                          [](const auto& info) { return test::testName(info.param); });

@@ -101,7 +101,7 @@ void PreparedFrame::chooseSimd(const CoreEntry& core) {
   simdFrame.specular = options.material.specular;
   simdFrame.transmittanceFloor = transmittanceFloor;
   simdFrame.maxCode = float(field.maxCode());
-  if (options.emptySpaceSkipping) {
+  if (skipsCells()) {
     const Macrocells& c = field.cells();
     simdFrame.cellActive = tables_->cellActive.data();
     simdFrame.cellEmpty = tables_->cellEmpty.data();
@@ -207,19 +207,32 @@ void PreparedFrame::markActiveCells(TransferTables& t, const CoreEntry& core) co
   const Macrocells& c = field.cells();
   t.cellActive.resize(c.lo.size());
   glm::ivec3 lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
+  std::size_t active = 0;
   std::size_t i = 0;  // cells in index order: x fastest
   for (int z = 0; z < c.cells.z; ++z)
     for (int y = 0; y < c.cells.y; ++y)
       for (int x = 0; x < c.cells.x; ++x, ++i) {
         const bool on = core.cellActive(*this, t, float(c.lo[i]), float(c.hi[i]));
         t.cellActive[i] = on ? 1 : 0;
+        active += on;
         if (on) lo = glm::min(lo, glm::ivec3(x, y, z)), hi = glm::max(hi, glm::ivec3(x, y, z));
       }
-  // the distance transform is a pass over every cell (3.8 ms at 512^3 per
-  // transfer function): only for the cores whose packets read it
-  if (core.leapsEmptyBlocks) t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
   t.activeBoxClips = lo != glm::ivec3(0) || hi != c.cells - 1;
   t.anyActive = lo.x <= hi.x;
+  // Leaping over inactive cells costs every packet step a read of its lanes'
+  // cells, and the leap's arithmetic where one is inactive; in a box of
+  // nearly all active cells (a dense volume under its transfer function)
+  // that costs more than the samples it passes over. Measured, 2 threads,
+  // box clipping either way: ml256 dvr (97% active) 17.4 ms without the
+  // cells against 19.6 with, ml512 dvr-shaded (90%) 40.4 against 45.8,
+  // ironProt at 77% (a lower ramp) even, at 59% 12.8 against 12.0, LIDC2
+  // (36%) 23.3 against 17.6.
+  constexpr double kSkipBelow = 0.75;  // the share of the box's cells active
+  const glm::dvec3 box = t.anyActive ? glm::dvec3(hi - lo + 1) : glm::dvec3(0);
+  t.skipCells = !core.leapsEmptyBlocks || double(active) < kSkipBelow * box.x * box.y * box.z;
+  // the distance transform is a pass over every cell (3.8 ms at 512^3 per
+  // transfer function): only for the cores whose packets leap by it
+  if (core.leapsEmptyBlocks && t.skipCells) t.cellEmpty = emptyDistance(t.cellActive, c.cells, simd::kGatherPad);
   if (!t.anyActive) return;
   // a cell's samples lie in [8c, 8c+8) along each axis
   t.activeLo = glm::vec3(lo * Macrocells::kCell) - 1.0f;

@@ -85,6 +85,9 @@ class PreparedFrame {
   int lutBin(float code) const { return int(code * lutScale + 0.5f); }
   // Can a sample inside macrocell `cell` contribute, for this frame's mode?
   bool cellActive(std::size_t cell) const { return tables_->cellActive[cell] != 0; }
+  // whether rays pass over inactive cells (TransferTables::skipCells); the
+  // box of the active cells clips them wherever skipping is on
+  bool skipsCells() const { return options.emptySpaceSkipping && tables_->skipCells; }
   // The samples of w inside the box around this frame's active cells, one
   // voxel wider: those outside it lie in cells that are passed over, so the
   // ray need not walk there (first > last: none).

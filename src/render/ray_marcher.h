@@ -132,7 +132,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   const BrickLayout& layout = f.field.layout();
   const Macrocells& grid = f.field.cells();
   const glm::vec3 maxPos = glm::vec3(layout.dims - 1);
-  const bool skipping = f.options.emptySpaceSkipping;
+  const bool skipping = f.skipsCells();
 
   // Positions come from k alone, so they do not depend on skipping. They lie
   // in [0, dims-1] up to rounding, which truncation and the repeated last
@@ -159,7 +159,7 @@ RaySegment marchSamples(const PreparedFrame& f, const RayWalk& w, RenderStats& s
   };
   // samples [k, last] are walked; those outside it lie in no active cell
   int k = w.first, last = w.last;
-  if (skipping) f.clipToActive(w, k, last, stats);
+  if (f.options.emptySpaceSkipping) f.clipToActive(w, k, last, stats);
   if constexpr (requires { Core::toAccum(s); }) {
     if (f.simdRun && !w.hits) return marchInKernel<Core>(f, w, k, last, stats);
   }
