@@ -31,7 +31,8 @@ struct TransferTables {
   std::vector<int> opaqueBins;      // prefix count of bins with opacity > 0
   int opaqueFirst = 0, opaqueLast = -1;  // the first and last such bins (first > last: none)
   std::vector<std::uint8_t> cellActive;  // per macrocell: can a sample inside it contribute?
-  std::vector<std::uint8_t> cellEmpty;   // per macrocell: emptyDistance (0: active); empty unless the core leaps by it and skipCells
+  // per macrocell: emptyDistance (0: active); empty unless the core leaps by it and skipCells
+  std::vector<std::uint8_t> cellEmpty;
   // the box around the active cells, one voxel wider (index space); clips: it leaves out some cells
   // (or there is no active cell, anyActive false: nothing to sample)
   bool activeBoxClips = false, anyActive = true;
