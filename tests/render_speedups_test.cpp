@@ -167,10 +167,6 @@ INSTANTIATE_TEST_SUITE_P(Modes, EmptySpaceSkipping,
                          ::testing::Values("dvr", "dvr-shaded", "iso", "mip"),
                          [](const auto& info) { return test::testName(info.param); });
 
-// value = x index. The isosurface x = 7.8 lies in the first macrocell (x in
-// [0, 8]); every cell after it holds only values above 7.8 and is skipped.
-// A ray along +x has samples at x = 7.5 and 8.0 around the crossing: the
-// crossing belongs to the step that ends at the first sample of a skipped cell.
 // A transfer function under which no cell can show: nothing is sampled at
 // all (every ray clipped to an empty box of active cells), scalar and in
 // packets, and the image is the background (the rays through the volume's
@@ -189,6 +185,10 @@ TEST(EmptySpaceSkipping, NoActiveCellNothingSampled) {
   }
 }
 
+// value = x index. The isosurface x = 7.8 lies in the first macrocell (x in
+// [0, 8]); every cell after it holds only values above 7.8 and is skipped.
+// A ray along +x has samples at x = 7.5 and 8.0 around the crossing: the
+// crossing belongs to the step that ends at the first sample of a skipped cell.
 TEST(EmptySpaceSkipping, IsoCrossingInTheLastStepBeforeASkippedCell) {
   Volume v = test::rampX({40, 33, 33}, VoxelType::UInt8);
   Renderer r(v);

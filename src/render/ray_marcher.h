@@ -109,7 +109,7 @@ RaySegment marchInKernel(const PreparedFrame& f, const RayWalk& w, int k, int la
   const simd::RayData ray = rayDataOf(w);
   const std::vector<std::uint16_t>& cellHi = f.field.cells().hi;
   auto worth = [&](std::size_t ci) { return f.cellActive(ci) && Core::worthVisiting(s, cellHi[ci]); };
-  const bool skipping = f.simdFrame.cellActive != nullptr;
+  const bool skipping = f.skipsCells();
   bool finished = false;
   while (k <= last && !finished) {
     if (skipping) {
