@@ -580,6 +580,22 @@ TEST(AdaptiveSquare, SamplesDifferByThresholdOrCode) {
   EXPECT_FALSE(samplesDiffer(a, b, 0.1f, false));
 }
 
+// Against the rule written out channel by channel: every channel counts, a
+// difference either way, and one of exactly the threshold does not.
+TEST(AdaptiveSquare, SamplesDifferInAnyChannelEitherWay) {
+  const float threshold = 0.125f;  // a power of two: 0.5 +- it is exact
+  const float steps[] = {-0.25f, -0.125f, -0.0625f, 0.0f, 0.0625f, 0.125f, 0.25f};
+  for (int channel = 0; channel < 4; ++channel)
+    for (float step : steps) {
+      const SquareSample a = sample({0.5f, 0.5f, 0.5f, 0.5f}, 0);
+      SquareSample b = a;
+      b.rgba[channel] += step;
+      const bool expected = std::fabs(a.rgba[channel] - b.rgba[channel]) > threshold;
+      EXPECT_EQ(samplesDiffer(a, b, threshold, false), expected) << "channel " << channel << ", step " << step;
+      EXPECT_EQ(samplesDiffer(b, a, threshold, false), expected) << "channel " << channel << ", step " << step;
+    }
+}
+
 TEST(AdaptiveSquare, RejectsBadSteps) {
   auto cast = [](int, int) { return SquareSample{}; };
   EXPECT_THROW(sampleSquare(0, 1, Subdivision::Full, 0.1f, false, cast), std::invalid_argument);

@@ -1,10 +1,8 @@
 #include "sampling/adaptive_square.h"
 
-#include <cmath>
+#include <algorithm>
 #include <stdexcept>
 #include <string>
-
-#include <glm/common.hpp>
 
 namespace vol2 {
 
@@ -31,11 +29,11 @@ template <int N>
                                             const int (&from)[N]) {
   const SquareSample* v[N];
   for (int i = 0; i < N; ++i) v[i] = &values[from[i]];
-  glm::vec4 sum = v[0]->rgba;  // 0 + the first, as a sum from zero would be
+  __m128 sum = channels(v[0]->rgba);  // 0 + the first, as a sum from zero would be
   float start = v[0]->start, depth = v[0]->depth, value = v[0]->value;
   bool same = true;
   for (int i = 1; i < N; ++i) {
-    sum += v[i]->rgba;
+    sum = _mm_add_ps(sum, channels(v[i]->rgba));
     start = std::min(start, v[i]->start), depth = std::min(depth, v[i]->depth), value = std::max(value, v[i]->value);
     same &= v[i]->surfaces == v[0]->surfaces;
   }
@@ -45,7 +43,7 @@ template <int N>
     for (int i = N - 1; i >= 0; --i)
       if (cast[from[i]]) surfaces = v[i]->surfaces;
   SquareSample& out = values[target];
-  out.rgba = sum * (1.0f / float(N));
+  _mm_storeu_ps(&out.rgba.x, _mm_mul_ps(sum, _mm_set1_ps(1.0f / float(N))));
   out.surfaces = surfaces;
   out.start = start, out.depth = depth, out.value = value;
 }
@@ -202,8 +200,9 @@ class Decisions {
   bool spreadExceeds(const int (&c)[4]) const {
     const SquareSample &a = values_[c[0]], &b = values_[c[1]], &d = values_[c[2]], &e = values_[c[3]];
     if (useSurfaces_ && !(a.surfaces == b.surfaces && a.surfaces == d.surfaces && a.surfaces == e.surfaces)) return true;
-    return anyChannelOver(glm::max(glm::max(a.rgba, b.rgba), glm::max(d.rgba, e.rgba)) -
-                              glm::min(glm::min(a.rgba, b.rgba), glm::min(d.rgba, e.rgba)),
+    const __m128 p = channels(a.rgba), q = channels(b.rgba), r = channels(d.rgba), t = channels(e.rgba);
+    return anyChannelOver(_mm_sub_ps(_mm_max_ps(_mm_max_ps(p, q), _mm_max_ps(r, t)),
+                                     _mm_min_ps(_mm_min_ps(p, q), _mm_min_ps(r, t))),
                           threshold_);
   }
 

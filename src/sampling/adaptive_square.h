@@ -18,7 +18,6 @@
 //
 // Pure: no dependency on the renderer or the pipeline; the caller supplies a
 // function that casts one ray.
-#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <functional>
@@ -26,6 +25,7 @@
 #include <vector>
 
 #include <glm/vec4.hpp>
+#include <xmmintrin.h>
 
 namespace vol2 {
 
@@ -55,11 +55,16 @@ struct AdaptiveSquare {
   bool wasCast(int x, int y) const { return cast[std::size_t(index(x, y))] != 0; }
 };
 
+// A sample's four channels in one SSE register (the build's x86-64-v2
+// baseline): the decisions and fills of an adaptive frame's squares take
+// hundreds of thousands of samples apart and together, four channels each.
+inline __m128 channels(const glm::vec4& v) { return _mm_loadu_ps(&v.x); }
+
 // Whether any RGBA channel of a difference is larger than `threshold`
-// either way (no early exit per channel: four compares and one branch).
-inline bool anyChannelOver(const glm::vec4& d, float threshold) {
-  return (std::fabs(d.x) > threshold) | (std::fabs(d.y) > threshold) | (std::fabs(d.z) > threshold) |
-         (std::fabs(d.w) > threshold);
+// either way (|d| > threshold in each lane, one branch).
+inline bool anyChannelOver(__m128 d, float threshold) {
+  const __m128 magnitude = _mm_andnot_ps(_mm_set1_ps(-0.0f), d);
+  return _mm_movemask_ps(_mm_cmpgt_ps(magnitude, _mm_set1_ps(threshold))) != 0;
 }
 
 // Two samples differ when any RGBA channel differs by more than `threshold`,
@@ -67,7 +72,7 @@ inline bool anyChannelOver(const glm::vec4& d, float threshold) {
 // square ask it several times for each position.
 inline bool samplesDiffer(const SquareSample& a, const SquareSample& b, float threshold, bool useSurfaces) {
   if (useSurfaces && a.surfaces != b.surfaces) return true;
-  return anyChannelOver(a.rgba - b.rgba, threshold);
+  return anyChannelOver(_mm_sub_ps(channels(a.rgba), channels(b.rgba)), threshold);
 }
 
 class Decisions;
