@@ -74,27 +74,31 @@ struct PacketWalk {
 
 // A volume larger than the caches waits on memory at every brick a ray
 // enters, and the gathers' addresses come too late for the hardware to
-// fetch ahead. So each iteration works out, for two opposite corner lanes of
-// the packet (between them they cross the bricks its rays read), the brick
-// the lane's ray reaches some samples on, and asks for all of its cache
-// lines (and its normals', when shading) the first time.
+// fetch ahead. So every few iterations it works out, for two opposite corner
+// lanes of the packet (between them they cross the bricks its rays read),
+// the brick the lane's ray reaches some samples on, and asks for all of its
+// cache lines (and its normals', when shading: Normals) the first time.
 // Hints only: the image does not depend on them.
-template <bool Wide>
+template <bool Wide, bool Normals>
 struct BrickPrefetch {
-  // every fourth iteration (checking every one cost a cache-resident volume
-  // ~7%), 12 samples on: a brick's side is 8 samples at a one-voxel step, so
-  // each brick a lane's ray stays in for 4 samples or more is asked for
-  // before the lane reaches it
-  static constexpr unsigned kEvery = 4;
-  static constexpr int kAhead = 12;
+  // A brick's side is 8 samples at a one-voxel step, so each brick a lane's
+  // ray stays in for kEvery samples or more is asked for before the lane
+  // reaches it. The checks cost a cache-resident volume (every iteration
+  // ~7%), and what a miss costs grows with the bytes a sample reads: a shaded
+  // sample (codes and normals) pays for a check every fourth iteration; an
+  // unshaded one is quicker checking every eighth, 16 samples on (measured:
+  // dvr and mip 1-6% quicker than every fourth on every bench volume, 512^3
+  // included; dvr-shaded up to 3% slower on ml512).
+  static constexpr unsigned kEvery = Normals ? 4 : 8;
+  static constexpr int kAhead = Normals ? 12 : 16;
 
   template <class V>
-  void ahead(const FrameData& F, const PacketWalk<V>& w, bool normals) {
+  void ahead(const FrameData& F, const PacketWalk<V>& w) {
     if (tick++ % kEvery != 0) return;
     alignas(64) int at[V::kLanes];
     V::storei(at, w.k);
-    lane(F, w.P, 0, 0, at[0], normals);
-    lane(F, w.P, 1, w.P.count - 1, at[w.P.count - 1], normals);  // the packet's last ray
+    lane(F, w.P, 0, 0, at[0]);
+    lane(F, w.P, 1, w.P.count - 1, at[w.P.count - 1]);  // the packet's last ray
   }
 
  private:
@@ -103,7 +107,7 @@ struct BrickPrefetch {
     const int l = (i < F.first[a] ? F.first[a] : i > F.last[a] ? F.last[a] : i) - F.first[a];
     return (l >> 3) * F.brickStride[a];
   }
-  void lane(const FrameData& F, const PacketRays& P, int corner, int j, int k, bool normals) {  // ray j
+  void lane(const FrameData& F, const PacketRays& P, int corner, int j, int k) {  // ray j
     const float t = P.t0[j] + float(k + kAhead) * P.step;
     const int brick = brickPart(F, 0, index(P.ox[j] + t * P.dx[j])) + brickPart(F, 1, index(P.oy[j] + t * P.dy[j])) +
                       brickPart(F, 2, index(P.oz[j] + t * P.dz[j]));
@@ -111,7 +115,7 @@ struct BrickPrefetch {
     last[corner] = brick;
     const int slots = F.brickStride[0];  // a brick's slots, aprons included
     fetch(static_cast<const char*>(F.codes) + std::size_t(brick) * (Wide ? 2 : 1), slots * (Wide ? 2 : 1));
-    if (normals) fetch(reinterpret_cast<const char*>(F.normals + brick), slots * 2);
+    if constexpr (Normals) fetch(reinterpret_cast<const char*>(F.normals + brick), slots * 2);
   }
   static void fetch(const char* p, int bytes) {
     for (int b = 0; b < bytes; b += 64) __builtin_prefetch(p + b);
@@ -191,9 +195,9 @@ template <class V, bool Wide, bool Shaded, bool Skip>
     const unsigned leaping = Skip ? look.leap(cells, inactive) : 0u;  // reads reach first: its own statement
     w.next(leaping, L, reach);
   };
-  BrickPrefetch<Wide> prefetch;
+  BrickPrefetch<Wide, Shaded> prefetch;
   for (; w.going; next()) {
-    prefetch.ahead(F, w, Shaded);
+    prefetch.ahead(F, w);
     const FV t = w.distance();
     w.locateAt(F, t, L);
     const unsigned read = look.read(w.going, cells, inactive);
@@ -247,9 +251,9 @@ template <class V, bool Wide, bool Skip>
   auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
   auto below = [&] { return V::notGreater(hi, max) & w.going; };  // lanes whose cell's highest code is <= their maximum
   auto next = [&] { w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1)); };
-  BrickPrefetch<Wide> prefetch;
+  BrickPrefetch<Wide, false> prefetch;
   for (; w.going; next()) {
-    prefetch.ahead(F, w, false);
+    prefetch.ahead(F, w);
     const FV t = w.distance();
     w.locateAt(F, t, L);
     const unsigned read = look.read(w.going, cells, below);
