@@ -87,8 +87,8 @@ struct BrickPrefetch {
   // ~7%), and what a miss costs grows with the bytes a sample reads: a shaded
   // sample (codes and normals) pays for a check every fourth iteration; an
   // unshaded one is quicker checking every eighth, 16 samples on (measured:
-  // dvr and mip 1-6% quicker than every fourth on every bench volume, 512^3
-  // included; dvr-shaded up to 3% slower on ml512).
+  // dvr and mip up to 6% quicker than every fourth, or even, on every bench
+  // volume, 512^3 included; dvr-shaded up to 3% slower on ml512).
   static constexpr unsigned kEvery = Normals ? 4 : 8;
   static constexpr int kAhead = Normals ? 12 : 16;
 
