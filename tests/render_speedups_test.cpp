@@ -12,6 +12,7 @@
 #include "test_support.h"
 #include "vol2/io.h"
 #include "vol2/renderer.h"
+#include "render/packet_marcher.h"
 #include "render/prepared_frame.h"
 #include "render/render_field.h"
 #include "render/simd.h"
@@ -445,6 +446,88 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
           EXPECT_GT(stats.samples, 0u);
         }
   });
+}
+
+// A mip packet may start from a guess at its rays' maxima (the packet cast
+// before it leaves one, PacketAccum::maximumGuess): the guess changes what is
+// read, never the result. For packets of random rays through a dense and a
+// sparse volume, guesses at each ray's maximum, just above and below it, at
+// the whole numbers around it (cells are judged by whole codes) and far off
+// give every ray the maximum and the depth it gets with no guess, bit for
+// bit, each position sampled or passed over once.
+TEST(Packets, MipMaximumGuessChangesNothingButTheWork) {
+  if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937 random(13);
+  std::uniform_real_distribution<double> inImage(0.0, 96.0);
+  int guessesAbove = 0;  // guesses above some ray's maximum: that ray is walked again
+  std::uint64_t samplesWithout = 0, samplesWith = 0;
+  for (int lanes : {8, 16}) {
+    if (!simd::kernels(lanes)) continue;
+    for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
+      for (int which = 0; which < 2; ++which) {
+        const Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
+        const RenderField field(v, Slab{});
+        auto [lo, hi] = v.storedRange();
+        RenderOptions o = optionsFor("mip", lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
+        o.stepVoxels = 0.6;
+        o.simdLanes = lanes;
+        const PreparedFrame f(field, Camera::fit(v, 35, 20), o);
+        ASSERT_TRUE(f.packetRun && f.simdFrame.cellActive) << "the guess is used where cells are judged";
+        const int n = f.packetLanes;
+        for (int trial = 0; trial < 30; ++trial) {
+          // a block of neighbouring pixels (a packet as cast), or rays anywhere
+          double x[simd::kPacketLanes], y[simd::kPacketLanes];
+          const double bx = inImage(random), by = inImage(random);
+          for (int j = 0; j < n; ++j)
+            x[j] = trial % 2 ? inImage(random) : bx + j % 4, y[j] = trial % 2 ? inImage(random) : by + j / 4;
+          RayWalk walks[simd::kPacketLanes];
+          f.walks(x, y, n, walks);
+          struct Run {
+            PacketBatch<simd::kPacketLanes> rays;
+            simd::PacketAccum out;
+          };
+          auto run = [&](float guess) {
+            Run r;
+            RenderStats stats;
+            r.rays.prepare(n, {{0, 0, 0, 0}, std::numeric_limits<float>::infinity(), -1, 1});
+            for (int j = 0; j < n; ++j) loadRay(f, walks[j], j, stats, r.rays);
+            const PacketBatch<simd::kPacketLanes>& B = r.rays;
+            const simd::PacketRays P{n, B.ox.data(), B.oy.data(), B.oz.data(), B.dx.data(), B.dy.data(),
+                                     B.dz.data(), B.t0.data(), B.first.data(), B.last.data(), f.step};
+            r.out = {r.rays.r.data(), r.rays.g.data(), r.rays.b.data(), r.rays.a.data(), r.rays.transmittance.data(),
+                     r.rays.depth.data(), r.rays.max.data(), 0, 0, 0, guess};
+            f.packetRun(f.simdFrame, P, r.out);
+            return r;
+          };
+          const Run none = run(-1);
+          // what a neighbour with the same maxima would leave: fewer samples on the dense volume
+          if (which == 0) {
+            samplesWithout += none.out.samples;
+            samplesWith += run(0.99f * *std::min_element(none.rays.max.begin(), none.rays.max.begin() + n)).out.samples;
+          }
+          std::vector<float> guesses = {0, float(f.simdFrame.maxCode), -0.5f};
+          for (int j = 0; j < n; ++j) {
+            const float m = none.rays.max[j];
+            for (float g : {m, std::nextafter(m, 1e9f), std::nextafter(m, -1e9f), std::floor(m), std::ceil(m),
+                            std::ceil(m) + 0.5f, m + 1, m - 1, 1.01f * m, 0.99f * m})
+              guesses.push_back(g);
+          }
+          for (float g : guesses) {
+            const Run with = run(g);
+            for (int j = 0; j < n; ++j) {
+              EXPECT_EQ(with.rays.max[j], none.rays.max[j]) << lanes << " lanes, volume " << which << ", guess " << g;
+              EXPECT_TRUE(with.rays.depth[j] == none.rays.depth[j] ||
+                          (std::isinf(with.rays.depth[j]) && std::isinf(none.rays.depth[j])))
+                  << lanes << " lanes, volume " << which << ", guess " << g;
+              guessesAbove += g > none.rays.max[j] && none.rays.max[j] > 0;
+            }
+            EXPECT_EQ(with.out.samples + with.out.skipped, none.out.samples + none.out.skipped) << "guess " << g;
+          }
+        }
+      }
+  }
+  EXPECT_GT(guessesAbove, 0);
+  EXPECT_LT(samplesWith, samplesWithout) << "samples with a guess below every ray's maximum, and without";
 }
 
 // Rays that hit geometry go through the packet kernel too, a piece between

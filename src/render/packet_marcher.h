@@ -60,14 +60,19 @@ void loadRay(const PreparedFrame& f, const RayWalk& w, int j, RenderStats& stats
 
 // The packet kernel over the batch's n rays, from the accumulators they
 // hold, a packet (the frame's lanes) at a time in the batch's order: rays
-// given next to each other should lie close together.
+// given next to each other should lie close together. A thread casts
+// neighbouring packets one after another (a tile's blocks, a round's rays in
+// Z order), so each packet takes the maximum guess the one before it left.
 template <class Batch>
 void runBatch(const PreparedFrame& f, int n, RenderStats& stats, Batch& B) {
+  thread_local float maximumGuess = -1;
   for (int i = 0; i < n; i += f.packetLanes) {
     const simd::PacketRays P{std::min(f.packetLanes, n - i), &B.ox[i], &B.oy[i], &B.oz[i], &B.dx[i], &B.dy[i],
                              &B.dz[i], &B.t0[i], &B.first[i], &B.last[i], f.step};
-    simd::PacketAccum a{&B.r[i], &B.g[i], &B.b[i], &B.a[i], &B.transmittance[i], &B.depth[i], &B.max[i], 0, 0, 0};
+    simd::PacketAccum a{&B.r[i], &B.g[i], &B.b[i], &B.a[i], &B.transmittance[i], &B.depth[i], &B.max[i],
+                        0, 0, 0, maximumGuess};
     f.packetRun(f.simdFrame, P, a);
+    maximumGuess = a.maximumGuess;
     stats.samples += a.samples;
     stats.samplesSkipped += a.skipped;
     stats.raysTerminatedEarly += a.done;

@@ -89,6 +89,10 @@ struct PacketAccum {
   float *r, *g, *b, *a, *transmittance, *depth, *max;
   std::uint64_t samples, skipped;  // taken and passed over, all rays together
   std::uint64_t done;              // rays that need no more (see RunFn)
+  // mip: in, a value the rays' maxima are likely to reach (below 0: none),
+  // which changes only how much is read, never the result; out, the same
+  // for a packet of rays beside these
+  float maximumGuess = -1;
 };
 // Samples the batch's rays from the state the accumulators hold.
 using PacketFn = void (*)(const FrameData&, const PacketRays&, PacketAccum&);

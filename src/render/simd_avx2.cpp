@@ -66,6 +66,7 @@ struct Avx2 {
     return _mm256_castps_si256(choose(m, _mm256_castsi256_ps(a), _mm256_castsi256_ps(b)));
   }
   static I ceil(F a) { return _mm256_cvtps_epi32(_mm256_ceil_ps(a)); }
+  static I countLanes(I n, unsigned m) { return _mm256_add_epi32(n, choosei(m, seti(1), seti(0))); }  // n + 1 where m
   // The four floats at table + at[j] for each lane j, as four vectors
   // (column c: the floats table[at[j] + c]): eight loads, placed so that a
   // 4x4 transpose in each 128-bit half finishes it.

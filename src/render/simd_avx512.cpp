@@ -63,6 +63,7 @@ struct Avx512 {
   static F div(F a, F b) { return _mm512_div_ps(a, b); }
   static F min(F a, F b) { return _mm512_min_ps(a, b); }
   static I choosei(unsigned m, I a, I b) { return _mm512_mask_blend_epi32(__mmask16(m), b, a); }
+  static I countLanes(I n, unsigned m) { return _mm512_mask_add_epi32(n, __mmask16(m), n, seti(1)); }  // n + 1 where m
   static I ceil(F a) { return _mm512_cvt_roundps_epi32(a, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC); }
   // The four floats at table + at[j] for each lane j, as four vectors
   // (column c: the floats table[at[j] + c]): sixteen loads, placed so that a

@@ -6,7 +6,9 @@
 // scalar ones, and a ray's first sample costs no more than its others (no
 // group to fill, nothing read ahead past its end). The float operations per
 // ray are those of the ray's own loop, in its order: the same image bit for bit.
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstddef>
 
 #include "render/simd_kernels.h"
@@ -235,37 +237,92 @@ template <class V, bool Wide, bool Shaded, bool Skip>
   out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
 }
 
+// The maximum guess (PacketAccum::maximumGuess) a packet leaves its
+// neighbour: where its rays' maxima came out within kSmooth of each other,
+// kBelow of their lowest; else none. A dense volume's rays mostly end near
+// their neighbours' maxima, but climb there sample by sample, reading every
+// cell that holds anything above the maximum so far.
+inline float maximumGuessFrom(const float* maxima, int n) {
+  constexpr float kSmooth = 0.97f, kBelow = 0.99f;
+  float lowest = maxima[0], highest = maxima[0];
+  for (int j = 1; j < n; ++j) lowest = std::min(lowest, maxima[j]), highest = std::max(highest, maxima[j]);
+  return lowest >= kSmooth * highest ? kBelow * lowest : -1.0f;
+}
+
 // mip (MipCore::sample per lane): the maximum and where it first occurs; a
 // ray stops once its maximum reaches the top of the range.
 // With Skip (FrameData::cellHi), lanes in cells that cannot raise their
-// maximum leap to the cell's end (and, as LookFirst tells, are not read).
+// maximum leap to the cell's end (and, as LookFirst tells, are not read);
+// the first pass also passes over the cells whose highest code is below
+// the maximum guess. A ray whose maximum came out at least the guess has the
+// maximum and depth of every sample's (a cell passed over holds only values
+// below it); the others are walked again from just below the maximum they
+// found (a sample's value, so a lower bound), reading only the cells that
+// reach it: the same image bit for bit, however good the guess.
 template <class V, bool Wide, bool Skip>
 [[gnu::flatten]] void mipPacket(const FrameData& F, const PacketRays& P, PacketAccum& out) {
   using FV = typename V::F;
-  PacketWalk<V> w(P);
   const FV top = V::set(F.maxCode);
-  FV max = V::loadu(out.max), depth = V::loadu(out.depth), hi = top;
-  std::uint64_t samples = 0, done = 0;
+  const FV start = V::loadu(out.max), startDepth = V::loadu(out.depth);
+  FV max = start, depth = startDepth, hi = top;
+  std::uint64_t samples = 0, done = 0, skipped = 0, passedAgain = 0;
   Lanes<V> L;
   LookFirst<V> look;
-  auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
-  auto below = [&] { return V::notGreater(hi, max) & w.going; };  // lanes whose cell's highest code is <= their maximum
-  auto next = [&] { w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1)); };
-  BrickPrefetch<Wide, false> prefetch;
-  for (; w.going; next()) {
-    prefetch.ahead(F, w);
-    const FV t = w.distance();
-    w.locateAt(F, t, L);
-    const unsigned read = look.read(w.going, cells, below);
-    samples += unsigned(std::popcount(read));
-    readValues<V, Wide>(F, L, read);
-    const unsigned raise = V::greater(L.value, max) & read;
-    max = V::choose(raise, L.value, max), depth = V::choose(raise, t, depth);
-    const unsigned stops = V::notLess(max, top) & w.going;
-    done += unsigned(std::popcount(stops)), w.going &= ~stops;
+  // each lane's samples (with Skip), to count a lane walked again once
+  typename V::I taken = V::seti(0);
+  // the lanes in `lanes` walked, passing over cells whose highest code is at most `floor` or their maximum
+  auto walk = [&](unsigned lanes, float floor) {
+    PacketWalk<V> w(P);
+    w.going &= lanes;
+    const FV atMost = V::set(floor);
+    auto cells = [&] { hi = V::toFloat(V::andi(V::template gather<2>(F.cellHi, L.cell), V::seti(0xFFFF))); };
+    auto below = [&] { return V::notGreater(hi, V::max(max, atMost)) & w.going; };  // cells that cannot raise it
+    auto next = [&] { w.next(Skip ? look.leap(cells, below) : 0u, L, V::seti(1)); };
+    BrickPrefetch<Wide, false> prefetch;
+    for (; w.going; next()) {
+      prefetch.ahead(F, w);
+      const FV t = w.distance();
+      w.locateAt(F, t, L);
+      const unsigned read = look.read(w.going, cells, below);
+      samples += unsigned(std::popcount(read));
+      if constexpr (Skip) taken = V::countLanes(taken, read);
+      readValues<V, Wide>(F, L, read);
+      const unsigned raise = V::greater(L.value, max) & read;
+      max = V::choose(raise, L.value, max), depth = V::choose(raise, t, depth);
+      const unsigned stops = V::notLess(max, top) & w.going;
+      done += unsigned(std::popcount(stops)), w.going &= ~stops;
+    }
+    skipped += w.skippedTotal();
+  };
+  const unsigned rays = P.count >= V::kLanes ? ~0u >> (32 - V::kLanes) : (1u << P.count) - 1;
+  if constexpr (!Skip) {
+    walk(rays, -1.0f);
+  } else {
+    // at most the top: a ray that reaches it stops, and has its maximum and depth then
+    const float g = std::min(out.maximumGuess, F.maxCode);
+    walk(rays, std::ceil(g) - 1);  // codes are whole numbers: at most ceil(g) - 1 is below g
+    if (const unsigned fellShort = V::greater(V::set(g), max) & rays) {  // maxima below the guess
+      // From strictly below the maximum found (more than its rounding, 0
+      // included: its first sample is found again), but not below where the
+      // ray started: a value between cannot be the ray's maximum.
+      const FV under = V::sub(max, V::mul(V::add(V::abs(max), V::set(1.0f)), V::set(1.0f / (1 << 20))));
+      max = V::choose(fellShort, V::max(under, start), max);
+      depth = V::choose(fellShort, startDepth, depth);
+      // their first walk not counted: each position sampled or passed over once, as in one ray's walk
+      alignas(64) int first[V::kLanes];
+      V::storei(first, taken);
+      for (unsigned m = fellShort; m; m &= m - 1) {
+        const int j = std::countr_zero(m), positions = std::max(0, P.last[j] - P.first[j] + 1);
+        samples -= std::uint64_t(first[j]), passedAgain += std::uint64_t(positions - first[j]);
+      }
+      walk(fellShort, -1.0f);
+    }
+    alignas(64) float maxima[V::kLanes];
+    V::store(maxima, max);
+    out.maximumGuess = maximumGuessFrom(maxima, std::min(P.count, V::kLanes));
   }
   V::storeu(out.max, max), V::storeu(out.depth, depth);
-  out.samples = samples, out.skipped = w.skippedTotal() + look.unread, out.done = done;
+  out.samples = samples, out.skipped = skipped + look.unread - passedAgain, out.done = done;
 }
 
 // The packet kernels as PacketFn, skipping where the frame judges cells.
