@@ -3,6 +3,8 @@
 // counted in trilinear samples, must go down on a volume where it matters.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -450,11 +452,13 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
 
 // A mip packet may start from a guess at its rays' maxima (the packet cast
 // before it leaves one, PacketAccum::maximumGuess): the guess changes what is
-// read, never the result. For packets of random rays through a dense and a
-// sparse volume, guesses at each ray's maximum, just above and below it, at
-// the whole numbers around it (cells are judged by whole codes) and far off
-// give every ray the maximum and the depth it gets with no guess, bit for
-// bit, each position sampled or passed over once.
+// read, never the result. For packets of neighbouring rays and of rays
+// anywhere, through a dense and a sparse volume, guesses at each ray's
+// maximum, just above and below it, at the whole numbers around it (cells are
+// judged by whole codes) and far off give every ray the maximum and the depth
+// it gets with no guess, bit for bit, each position sampled or passed over
+// once; and on the dense volume a guess just below every maximum (what a
+// neighbour leaves) takes fewer samples.
 TEST(Packets, MipMaximumGuessChangesNothingButTheWork) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
   std::mt19937 random(13);
