@@ -458,7 +458,10 @@ TEST(Packets, SameSegmentsAsOneRayAtATime) {
 // judged by whole codes) and far off give every ray the maximum and the depth
 // it gets with no guess, bit for bit, each position sampled or passed over
 // once; and on the dense volume a guess just below every maximum (what a
-// neighbour leaves) takes fewer samples.
+// neighbour leaves) takes fewer samples. A third volume of blocks of whole
+// codes makes maxima on whole numbers common, with cells passed over by a
+// guess holding values just above what the first walk found, and rays that
+// stop at the top of the range.
 TEST(Packets, MipMaximumGuessChangesNothingButTheWork) {
   if (!simd::kernels()) GTEST_SKIP() << "this CPU has no AVX2";
   std::mt19937 random(13);
@@ -468,8 +471,14 @@ TEST(Packets, MipMaximumGuessChangesNothingButTheWork) {
   for (int lanes : {8, 16}) {
     if (!simd::kernels(lanes)) continue;
     for (VoxelType type : {VoxelType::UInt8, VoxelType::UInt16})
-      for (int which = 0; which < 2; ++which) {
-        const Volume v = which == 1 ? blobWithEmptyMargins(type) : test::marschnerLobbVolume(40, type);
+      for (int which = 0; which < 3; ++which) {
+        const Volume v = which == 0   ? test::marschnerLobbVolume(40, type)
+                         : which == 1 ? blobWithEmptyMargins(type)
+                                      : test::sampleFunction({40, 40, 40}, type, [](glm::dvec3 p) {
+                                          const glm::ivec3 b = glm::ivec3(glm::floor((p + 40.0) / 5.0));
+                                          // a fifth of the blocks at the top, which stops a ray
+                                          return double(std::min(180, 20 + (b.x * 73 + b.y * 151 + b.z * 37) % 200));
+                                        });
         const RenderField field(v, Slab{});
         auto [lo, hi] = v.storedRange();
         RenderOptions o = optionsFor("mip", lo * v.valueScale + v.valueOffset, hi * v.valueScale + v.valueOffset);
@@ -512,9 +521,10 @@ TEST(Packets, MipMaximumGuessChangesNothingButTheWork) {
           std::vector<float> guesses = {0, float(f.simdFrame.maxCode), -0.5f};
           for (int j = 0; j < n; ++j) {
             const float m = none.rays.max[j];
-            for (float g : {m, std::nextafter(m, 1e9f), std::nextafter(m, -1e9f), std::floor(m), std::ceil(m),
-                            std::ceil(m) + 0.5f, m + 1, m - 1, 1.01f * m, 0.99f * m})
+            for (float g : {m, std::nextafter(m, 1e9f), std::nextafter(m, -1e9f), 1.01f * m, 0.99f * m})
               guesses.push_back(g);
+            for (float d : {-1.0f, -0.75f, -0.5f, -0.25f, 0.25f, 0.5f, 0.75f, 1.0f})
+              guesses.push_back(m + d), guesses.push_back(std::ceil(m) + d);
           }
           for (float g : guesses) {
             const Run with = run(g);

@@ -294,14 +294,14 @@ template <class V, bool Wide, bool Skip>
     }
     skipped += w.skippedTotal();
   };
-  const unsigned rays = P.count >= V::kLanes ? ~0u >> (32 - V::kLanes) : (1u << P.count) - 1;
+  // (lanes past the packet's rays hold rays with no samples: walked, they take none)
   if constexpr (!Skip) {
-    walk(rays, -1.0f);
+    walk(~0u, -1.0f);
   } else {
     // at most the top: a ray that reaches it stops, and has its maximum and depth then
     const float g = std::min(out.maximumGuess, F.maxCode);
-    walk(rays, std::ceil(g) - 1);  // codes are whole numbers: at most ceil(g) - 1 is below g
-    if (const unsigned fellShort = V::greater(V::set(g), max) & rays) {  // maxima below the guess
+    walk(~0u, std::ceil(g) - 1);  // codes are whole numbers: at most ceil(g) - 1 is below g
+    if (const unsigned fellShort = V::greater(V::set(g), max)) {  // maxima below the guess
       // From strictly below the maximum found (more than its rounding, 0
       // included: its first sample is found again), but not below where the
       // ray started: a value between cannot be the ray's maximum.
@@ -309,17 +309,17 @@ template <class V, bool Wide, bool Skip>
       max = V::choose(fellShort, V::max(under, start), max);
       depth = V::choose(fellShort, startDepth, depth);
       // their first walk not counted: each position sampled or passed over once, as in one ray's walk
-      alignas(64) int first[V::kLanes];
-      V::storei(first, taken);
+      alignas(64) int takenBy[V::kLanes];
+      V::storei(takenBy, taken);
       for (unsigned m = fellShort; m; m &= m - 1) {
         const int j = std::countr_zero(m), positions = std::max(0, P.last[j] - P.first[j] + 1);
-        samples -= std::uint64_t(first[j]), passedAgain += std::uint64_t(positions - first[j]);
+        samples -= std::uint64_t(takenBy[j]), passedAgain += std::uint64_t(positions - takenBy[j]);
       }
       walk(fellShort, -1.0f);
     }
     alignas(64) float maxima[V::kLanes];
     V::store(maxima, max);
-    out.maximumGuess = maximumGuessFrom(maxima, std::min(P.count, V::kLanes));
+    out.maximumGuess = maximumGuessFrom(maxima, P.count);
   }
   V::storeu(out.max, max), V::storeu(out.depth, depth);
   out.samples = samples, out.skipped = skipped + look.unread - passedAgain, out.done = done;
