@@ -285,6 +285,47 @@ void checkImages(int side, int coarse, int step) {
 TEST(AdaptiveSquare, AnalyticImagesEveryPixelFrom16) { checkImages(64, 16, 1); }
 TEST(AdaptiveSquare, AnalyticImagesEvery4thPixelFrom16) { checkImages(16, 4, 4); }
 
+// ---------------------------------------------------------------------------
+// Peaks (partial subdivision): a faint ridge that crests on a lattice line
+// between neighbours it exceeds by less than the threshold each, but by more
+// together, is refined down to every pixel; a step of the same height, level
+// on one side, is not (a boundary keeps partial subdivision's economy).
+
+Image ridge(bool vertical, double at, float height, double halfWidth = 1.0) {
+  return [=](double x, double y) {
+    const double d = std::fabs((vertical ? x : y) - at);
+    const float v = 0.5f + (d <= halfWidth ? height : 0.0f);
+    return sample({v, v, v, 1.0f});
+  };
+}
+
+TEST(AdaptiveSquare, APeakBelowTheThresholdOnEachSideIsRefined) {
+  // threshold 0.1: the crest's column (x = 8, the 4-lattice's middle) is 0.08
+  // above its lattice neighbours (x = 4 and 12) and 0.08 below itself the
+  // other way, 0.16 together
+  for (bool vertical : {true, false})
+    for (float height : {0.08f, -0.08f}) {  // a ridge or a trough
+      Image img = ridge(vertical, 8.0, height);
+      auto off = sampleImage(img, 16, 4, Subdivision::Off);
+      auto part = sampleImage(img, 16, 4, Subdivision::Partial, 0.1f);
+      EXPECT_EQ(maxDiff(part, off), 0.0f) << vertical << " " << height;
+      // found level by level: the midpoints beside the crest at 4, then at 2
+      for (int t = 0; t <= 16; t += 4)
+        for (int along : {6, 7, 9, 10})
+          EXPECT_TRUE(vertical ? part.wasCast(along, t) : part.wasCast(t, along)) << along << " " << t;
+      EXPECT_LT(part.raysCast, off.raysCast / 2);  // only around the crest
+    }
+  // a step of 0.08 (then level) at the same column: each edge's ends differ
+  // by 0.08 at most and no sample peaks, so only the lattice is cast
+  Image step = [](double x, double) {
+    const float v = x >= 7 ? 0.58f : 0.5f;
+    return sample({v, v, v, 1.0f});
+  };
+  EXPECT_EQ(sampleImage(step, 16, 4, Subdivision::Partial, 0.1f).raysCast, 25);
+  // and a crest of 0.04 a side (0.08 together) is not a peak at 0.1
+  EXPECT_EQ(sampleImage(ridge(true, 8.0, 0.04f), 16, 4, Subdivision::Partial, 0.1f).raysCast, 25);
+}
+
 TEST(AdaptiveSquare, ConstantImageCastsOnlyTheCoarseCorners) {
   Image img = [](double, double) { return sample({0.5f, 0.5f, 0.5f, 1.0f}, 0x7); };
   for (auto mode : {Subdivision::Full, Subdivision::Partial}) {
@@ -421,8 +462,13 @@ TEST(AdaptiveSquare, ReplicatedEdgesHaveNoSeams) {
   Image codes = [](double x, double y) {               // equal colour, codes only
     return sample(kWhite, (x - 62) * (x - 62) + (y - 60) * (y - 60) < 400 ? 0x21u : 0x1u);
   };
+  Image faintRidge = [](double x, double y) {          // a peak, not a difference, crossing both shared edges
+    const float v = std::fabs(x - 0.9 * y - 8.0) <= 1.5 ? 0.58f : 0.5f;
+    return sample({v, v, v, 1.0f});
+  };
+  Image ridgeOnTheEdge = ridge(true, 64.0, 0.08f);    // along the shared column itself
   for (auto mode : {Subdivision::Off, Subdivision::Partial})
-    for (const Image& img : {crossing, crossingDown, diagonal, codes}) {
+    for (const Image& img : {crossing, crossingDown, diagonal, codes, faintRidge, ridgeOnTheEdge}) {
       auto left = sampleImage(img, 64, 16, mode, 0.1f, true, 0, 0);
       auto right = sampleImage(img, 64, 16, mode, 0.1f, true, 64, 0);
       auto below = sampleImage(img, 64, 16, mode, 0.1f, true, 0, 64);

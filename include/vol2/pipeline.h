@@ -61,6 +61,13 @@ struct PipelineStats {
   std::string toJson() const;
 };
 
+// Adaptive sampling's threshold unless one is given: how far (in a colour
+// or opacity channel) neighbouring samples may differ, or a sample peak
+// (partial subdivision), before a square is refined there. With the peak
+// test, 0.07 casts about as many rays as 0.05 did without it, for better
+// images (adaptive_square.cpp, partialLevel).
+inline constexpr float kDefaultAdaptiveThreshold = 0.07f;
+
 // What one frame asks of the pipeline beyond camera and mode.
 struct FrameRequest {
   int spacing = 1;        // pixels between samples (successive refinement level)
@@ -75,9 +82,10 @@ struct FrameRequest {
   // Adaptive sampling inside squares (paper §6.2): "off", "full" or "partial"
   // subdivision, starting every `adaptiveFrom` pixels and refining to
   // `spacing` where neighbouring samples differ by more than `threshold` (or,
-  // for isosurfaces, crossed different surfaces).
+  // for isosurfaces, crossed different surfaces; with partial subdivision,
+  // where a sample peaks by more than it).
   std::string adaptive = "off";
-  float threshold = 0.05f;
+  float threshold = kDefaultAdaptiveThreshold;
   int adaptiveFrom = 16;
   // Isosurfaces: a difference in the sequence of surfaces two neighbouring
   // rays crossed forces refinement whatever the threshold (off to compare).

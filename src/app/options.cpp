@@ -147,7 +147,7 @@ options:
 interaction:
   --refine FROM:TO (e.g. 16:1) --partial 25|50|100 --rock N [--rock-amplitude D] --frames-out DIR
   --filter box|bilinear|biquadratic|pquadratic|bicubic|gaussian   --quality (PSNR per frame)
-  --adaptive partial|full|off --threshold T (sampling inside squares; default off, vol2 serve partial)
+  --adaptive partial|full|off --threshold T (sampling inside squares; default off, vol2 serve partial; T 0.07)
 pipeline:
   --casters N --compositors M --slabs S --balance rows|squares
   --memory-per-rank MIB (under mpirun: each rank reads only its slab; picks S so that it fits)

@@ -59,7 +59,7 @@ struct CommandLine {
   bool quality = false;
   std::string adaptive;  // partial, full or off; empty: the command's default (off; vol2 serve: partial)
   std::string adaptiveOr(const std::string& commandDefault) const { return adaptive.empty() ? commandDefault : adaptive; }
-  float threshold = 0.05f;
+  float threshold = kDefaultAdaptiveThreshold;
   // serve: where to listen, the page's folder, whether clients may reshape the pipeline
   std::string host = "127.0.0.1";
   int port = 8080;

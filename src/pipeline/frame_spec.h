@@ -31,7 +31,7 @@ struct FrameSpec {
   // Adaptive sampling inside squares (Subdivision as a number: 0 off, 1 full,
   // 2 partial): first every `adaptiveFrom` pixels, refined to `spacing`.
   std::uint8_t adaptive = 0;
-  float threshold = 0.05f;
+  float threshold = kDefaultAdaptiveThreshold;
   int adaptiveFrom = 16;
   std::uint8_t surfaceCodes = 1;  // isosurfaces: compare the surface sequence codes
   Balance balance = Balance::Squares;

@@ -124,6 +124,10 @@ class Decisions {
   //   * an edge's midpoint is cast when the edge's two ends vary;
   //   * a cell's centre is cast when any of the six pairs of its corners
   //     varies ("any samples within the square vary");
+  //   * a position that PEAKS along a row or column of the s-lattice (above
+  //     both its neighbours on it or below both, by more than the threshold
+  //     together; it, or both of them, cast) has both edges beside it on that
+  //     line split and the cells on either side of those edges their centres;
   //   * then (interiorMidpoints) an edge midpoint inside the square whose
   //     filled value disagrees with a cast centre beside it.
   // A pair of two filled positions is never compared: both values are
@@ -138,10 +142,21 @@ class Decisions {
   // pairs only, a disc of radius 18 in a 64-square sampled from a coarse step
   // of 16 ends with 44 positions off by more than 0.5 from the fully cast
   // image; with this rule 0 (measured while developing this module).
-  // An edge of the square's border is decided by the positions along that
-  // edge alone, so two squares sharing an edge cast and fill it identically
-  // (no seams), and neighbouring cells inside a square agree on their shared
-  // edges.
+  // Why peaks: a ridge or a highlight narrower than the lattice's step
+  // crests between samples that each differ from the next by less than the
+  // threshold, and the edges' rule alone draws it flat. Measured through the
+  // pipeline (`bench --levels`, 1-pixel frames from a 4-pixel lattice, 9
+  // orbiting views, PSNR against the converged image), threshold 0.07 with
+  // peaks against 0.05 without: ml256 and the LIDC2 CT 0.5-3.0 dB better
+  // (dvr-shaded on ml256 39.4 -> 42.4 dB) with -4% to +7% of the rays;
+  // ironProt and blobs256 -1.7 to +1.1 dB (at 54-62 dB) with 3-17% fewer;
+  // the 4-pixel frames from 16 within -0.03 to +2 dB. A step between two flat
+  // sides has no peak (one side of it is level), so a boundary such as
+  // Fig. 8's is sampled as before.
+  // An edge of the square's border is decided by the positions along its
+  // line of the border alone, so two squares sharing an edge cast and fill it
+  // identically (no seams), and neighbouring cells inside a square agree on
+  // their shared edges.
   void partialLevel(int s) {
     const int n = n_, h = s / 2;
     for (int y = 0; y <= n; y += s)
@@ -150,6 +165,12 @@ class Decisions {
     for (int y = 0; y < n; y += s)
       for (int x = 0; x <= n; x += s)
         if (varies(index(x, y), index(x, y + s))) want(x, y + h);
+    for (int y = 0; y <= n; y += s)
+      for (int x = s; x < n; x += s)
+        if (peaks(index(x - s, y), index(x, y), index(x + s, y))) peakOnRow(x, y, h);
+    for (int y = s; y < n; y += s)
+      for (int x = 0; x <= n; x += s)
+        if (peaks(index(x, y - s), index(x, y), index(x, y + s))) peakOnColumn(x, y, h);
     for (int y = 0; y < n; y += s)
       for (int x = 0; x < n; x += s) {
         const int c[4] = {index(x, y), index(x + s, y), index(x, y + s), index(x + s, y + s)};
@@ -193,6 +214,31 @@ class Decisions {
       for (int j = i + 1; j < 4; ++j)
         if (varies(c[i], c[j])) return true;
     return false;
+  }
+  // The new positions around a peak at (x, y) along its row (column): the
+  // midpoints of the edges beside it, the centres of the cells beside those
+  // (within the square).
+  void peakOnRow(int x, int y, int h) {
+    want(x - h, y), want(x + h, y);
+    if (y > 0) want(x - h, y - h), want(x + h, y - h);
+    if (y < n_) want(x - h, y + h), want(x + h, y + h);
+  }
+  void peakOnColumn(int x, int y, int h) {
+    want(x, y - h), want(x, y + h);
+    if (x > 0) want(x - h, y - h), want(x - h, y + h);
+    if (x < n_) want(x + h, y - h), want(x + h, y + h);
+  }
+  // Whether position b, between a and c on a lattice line, lies above both
+  // or below both in some channel by more than the threshold together
+  // (|2b - a - c|, its bend off the line through them); b cast, or a and c
+  // (a filled b then stands for what the image would show between them).
+  bool peaks(int a, int b, int c) const {
+    if (!isCast(b) && !(isCast(a) && isCast(c))) return false;
+    const __m128 v = channels(values_[b].rgba);
+    const __m128 up = _mm_sub_ps(v, channels(values_[a].rgba)), down = _mm_sub_ps(v, channels(values_[c].rgba));
+    const __m128 oneSide = _mm_cmpgt_ps(_mm_mul_ps(up, down), _mm_setzero_ps());
+    const __m128 bend = _mm_andnot_ps(_mm_set1_ps(-0.0f), _mm_add_ps(up, down));
+    return _mm_movemask_ps(_mm_and_ps(oneSide, _mm_cmpgt_ps(bend, _mm_set1_ps(threshold_)))) != 0;
   }
   // Whether any two of the corners differ: a channel's largest difference is
   // its maximum less its minimum (the same subtraction as that pair's, and

@@ -13,8 +13,9 @@
 //          cast, and each of its four sub-cells is treated the same way.
 // Partial  the paper's partial subdivision: an edge midpoint is cast only
 //          where the edge's two end samples differ, the centre only where
-//          samples of the cell differ (the exact rule for cells with
-//          interpolated corners is documented in adaptive_square.cpp).
+//          samples of the cell differ; and the edges beside a sample that
+//          peaks along its lattice line (the exact rule for cells with
+//          interpolated corners, and why peaks, in adaptive_square.cpp).
 //
 // Pure: no dependency on the renderer or the pipeline; the caller supplies a
 // function that casts one ray.

@@ -22,7 +22,7 @@ struct InteractionSettings {
   // down to a quarter of the coarsest (the paper's 16 -> 4), and a pause goes
   // straight to the finest level (one between would reuse nothing).
   std::string adaptive = "off";
-  float threshold = 0.05f;
+  float threshold = kDefaultAdaptiveThreshold;
   // With adaptive sampling, once the finest level is shown: that level again
   // with every pixel cast, and the cine loop so. Adaptive sampling fills in
   // where neighbouring samples agree and can miss what lies between them;
