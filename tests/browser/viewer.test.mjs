@@ -78,9 +78,10 @@ test('with adaptive sampling (the default) a pause ends on the image without it'
   assert.equal(last.adaptive, 'off', 'the converged frame is cast whole');
   const d = meanDifference(exact, await pixels());
   assert.equal(d, 0, `mean difference ${d} from the image without adaptive sampling`);
-  await page.fill('#threshold', '0.05');
+  // back to the default threshold (kDefaultAdaptiveThreshold) for the tests after this one
+  await page.fill('#threshold', '0.07');
   await page.locator('#threshold').blur();
-  await page.waitForFunction(() => Math.abs(window.vol2Viewer.settings?.threshold - 0.05) < 1e-6, null, { timeout: 10000 });
+  await page.waitForFunction(() => Math.abs(window.vol2Viewer.settings?.threshold - 0.07) < 1e-6, null, { timeout: 10000 });
 });
 
 test('a drag changes the image, coarse while moving, then refines to full', async () => {
