@@ -300,9 +300,9 @@ Image ridge(bool vertical, double at, float height, double halfWidth = 1.0) {
 }
 
 TEST(AdaptiveSquare, APeakBelowTheThresholdOnEachSideIsRefined) {
-  // threshold 0.1: the crest's column (x = 8, the 4-lattice's middle) is 0.08
-  // above its lattice neighbours (x = 4 and 12) and 0.08 below itself the
-  // other way, 0.16 together
+  // threshold 0.1: the crest's column (x = 8, the 4-lattice's middle) lies
+  // 0.08 above each of its lattice neighbours (x = 4 and 12), less than the
+  // threshold, and 0.16 above them together
   for (bool vertical : {true, false})
     for (float height : {0.08f, -0.08f}) {  // a ridge or a trough
       Image img = ridge(vertical, 8.0, height);
