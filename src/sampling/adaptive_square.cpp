@@ -144,15 +144,11 @@ class Decisions {
   // image; with this rule 0 (measured while developing this module).
   // Why peaks: a ridge or a highlight narrower than the lattice's step
   // crests between samples that each differ from the next by less than the
-  // threshold, and the edges' rule alone draws it flat. Measured through the
-  // pipeline (`bench --levels`, 1-pixel frames from a 4-pixel lattice, 9
-  // orbiting views, PSNR against the converged image), threshold 0.07 with
-  // peaks against 0.05 without: ml256 and the LIDC2 CT 0.5-3.0 dB better
-  // (dvr-shaded on ml256 39.4 -> 42.4 dB) with -4% to +7% of the rays;
-  // ironProt and blobs256 -1.7 to +1.1 dB (at 54-62 dB) with 3-17% fewer;
-  // the 4-pixel frames from 16 within -0.03 to +2 dB. A step between two flat
-  // sides has no peak (one side of it is level), so a boundary such as
-  // Fig. 8's is sampled as before.
+  // threshold, and the edges' rule alone draws it flat (ml256 dvr-shaded's
+  // 1-pixel frame 39.4 -> 42.4 dB at about the same rays; the measurements in
+  // the README's interaction section). A step between two flat sides has no
+  // peak (one side of it is level), so a boundary such as Fig. 8's is
+  // sampled as before.
   // An edge of the square's border is decided by the positions along its
   // line of the border alone, so two squares sharing an edge cast and fill it
   // identically (no seams), and neighbouring cells inside a square agree on
@@ -167,10 +163,10 @@ class Decisions {
         if (varies(index(x, y), index(x, y + s))) want(x, y + h);
     for (int y = 0; y <= n; y += s)
       for (int x = s; x < n; x += s)
-        if (peaks(index(x - s, y), index(x, y), index(x + s, y))) peakOnRow(x, y, h);
+        if (peaks(index(x - s, y), index(x, y), index(x + s, y))) aroundPeak(x, y, h, 1, 0);
     for (int y = s; y < n; y += s)
       for (int x = 0; x <= n; x += s)
-        if (peaks(index(x, y - s), index(x, y), index(x, y + s))) peakOnColumn(x, y, h);
+        if (peaks(index(x, y - s), index(x, y), index(x, y + s))) aroundPeak(x, y, h, 0, 1);
     for (int y = 0; y < n; y += s)
       for (int x = 0; x < n; x += s) {
         const int c[4] = {index(x, y), index(x + s, y), index(x, y + s), index(x + s, y + s)};
@@ -215,18 +211,18 @@ class Decisions {
         if (varies(c[i], c[j])) return true;
     return false;
   }
-  // The new positions around a peak at (x, y) along its row (column): the
-  // midpoints of the edges beside it, the centres of the cells beside those
-  // (within the square).
-  void peakOnRow(int x, int y, int h) {
-    want(x - h, y), want(x + h, y);
-    if (y > 0) want(x - h, y - h), want(x + h, y - h);
-    if (y < n_) want(x - h, y + h), want(x + h, y + h);
-  }
-  void peakOnColumn(int x, int y, int h) {
-    want(x, y - h), want(x, y + h);
-    if (x > 0) want(x - h, y - h), want(x - h, y + h);
-    if (x < n_) want(x + h, y - h), want(x + h, y + h);
+  // The new positions around a peak at (x, y) on the line along (ux, uy)
+  // (1, 0: its row; 0, 1: its column): the midpoints of the edges beside it
+  // on the line, and the centres of the cells on either side of those that
+  // lie within the square.
+  void aroundPeak(int x, int y, int h, int ux, int uy) {
+    const auto inside = [&](int i, int j) { return i >= 0 && i <= n_ && j >= 0 && j <= n_; };
+    for (int side : {-h, h}) {
+      const int mx = x + side * ux, my = y + side * uy;
+      want(mx, my);
+      for (int across : {-h, h})
+        if (inside(mx + across * uy, my + across * ux)) want(mx + across * uy, my + across * ux);
+    }
   }
   // Whether position b, between a and c on a lattice line, lies above both
   // or below both in some channel by more than the threshold together

@@ -69,6 +69,7 @@ test('with adaptive sampling (the default) a pause ends on the image without it'
   assert.equal(await page.inputValue('#adaptive'), 'partial', 'vol2 serve samples adaptively by default');
   await choose('off');
   const exact = await pixels();
+  const threshold = await page.evaluate(() => window.vol2Viewer.settings.threshold);  // the server's default
   // a loose threshold: the adaptive frame alone would visibly differ
   await page.fill('#threshold', '0.2');
   await page.locator('#threshold').blur();
@@ -78,10 +79,10 @@ test('with adaptive sampling (the default) a pause ends on the image without it'
   assert.equal(last.adaptive, 'off', 'the converged frame is cast whole');
   const d = meanDifference(exact, await pixels());
   assert.equal(d, 0, `mean difference ${d} from the image without adaptive sampling`);
-  // back to the default threshold (kDefaultAdaptiveThreshold) for the tests after this one
-  await page.fill('#threshold', '0.07');
+  // back to the default threshold for the tests after this one
+  await page.fill('#threshold', String(threshold));
   await page.locator('#threshold').blur();
-  await page.waitForFunction(() => Math.abs(window.vol2Viewer.settings?.threshold - 0.07) < 1e-6, null, { timeout: 10000 });
+  await page.waitForFunction((t) => Math.abs(window.vol2Viewer.settings?.threshold - t) < 1e-6, threshold, { timeout: 10000 });
 });
 
 test('a drag changes the image, coarse while moving, then refines to full', async () => {
