@@ -189,6 +189,7 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
         double mse = 0;
         std::uint64_t rays = 0, samples = 0;
         std::int64_t saved = 0;
+        double castingSeconds = 0, resampleSeconds = 0;  // summed over the casters, and the resampler's
         int index = 0;
         Timing t = orbit(cameraFor(cl, v), cl.frames, cl.orbitStep, [&](const Camera& c, RenderStats& s, std::size_t&) {
           FrameResult f = pipeline.render(c, options, request);
@@ -201,6 +202,8 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
           rays += f.stats.render.rays;
           samples += f.stats.render.samples;
           saved += f.stats.raysSaved;
+          for (const CasterLoad& c : f.stats.casters) castingSeconds += c.seconds;
+          resampleSeconds += f.stats.resampleSeconds;
           mse += std::pow(10.0, -psnr(f.image, converged.at(std::size_t(index - 1))) / 10);  // 0 where identical
         });
         const double frames = double(t.ms.size());
@@ -211,6 +214,8 @@ void levelTable(const CommandLine& cl, const Volume& v, const std::vector<std::s
                          {"fps", 1000.0 / t.median()}, {"rays_per_frame", double(rays) / frames},
                          {"samples_per_frame", double(samples) / frames},
                          {"rays_saved_per_frame", double(saved) / frames},
+                         {"casting_ms_per_frame", 1000 * castingSeconds / frames},
+                         {"resample_ms_per_frame", 1000 * resampleSeconds / frames},
                          {"psnr", mse > 0 ? nlohmann::json(-10 * std::log10(mse / frames)) : nlohmann::json()}};  // null: identical
         std::cout << j.dump() << std::endl;
       }

@@ -1,5 +1,7 @@
 #include "pipeline/node_host.h"
 
+#include <pthread.h>
+
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/volume_part.h"
@@ -8,7 +10,7 @@ namespace vol2 {
 
 NodeHost::NodeHost(const Volume& v, const PipelineShape& shape, const NodeMap& map, Transport& t,
                    const std::vector<int>& rankOf, int rank)
-    : transport_(t) {
+    : transport_(t), map_(map) {
   auto here = [&](int node) { return rankOf.at(std::size_t(node)) == rank; };
   const std::vector<Slab> slabs = Slab::split(v.wholeDims(), shape.slabs);
   slabRenderers_.resize(slabs.size());
@@ -29,7 +31,8 @@ NodeHost::NodeHost(const Volume& v, const PipelineShape& shape, const NodeMap& m
 }
 
 template <class Body> void NodeHost::start(int node, Body body) {
-  threads_.emplace_back([this, node, body] {
+  threads_.emplace_back([this, node, body, role = map_.role(node)] {
+    pthread_setname_np(pthread_self(), role.substr(0, 15).c_str());  // what perf and top -H show
     try {
       body();
     } catch (const std::exception& e) {

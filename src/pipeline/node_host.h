@@ -28,6 +28,7 @@ class NodeHost {
   template <class Body> void start(int node, Body body);
 
   Transport& transport_;
+  NodeMap map_;
   std::vector<std::unique_ptr<Renderer>> slabRenderers_;  // null where no caster here casts the slab
   std::vector<std::thread> threads_;
 };

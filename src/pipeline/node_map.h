@@ -2,6 +2,7 @@
 // Which node number plays which part. Node 0 is the front end (the caller),
 // 1 the master, 2 the resampler, then the compositors, then the casters;
 // caster i belongs to the group of slab i mod slabs.
+#include <string>
 #include <vector>
 
 #include "vol2/pipeline.h"
@@ -17,6 +18,14 @@ struct NodeMap {
   int casterIndex(int node) const { return node - caster(0); }
   int slabOf(int casterIndex) const { return casterIndex % slabs; }
   int count() const { return 3 + compositors + casters; }
+  // What the node does, as its thread is named (at most 15 characters).
+  std::string role(int node) const {
+    if (node == kFrontEnd) return "front end";
+    if (node == kMaster) return "master";
+    if (node == kResampler) return "resampler";
+    if (node < caster(0)) return "compositor " + std::to_string(node - compositor(0));
+    return "caster " + std::to_string(casterIndex(node));
+  }
 
   // Which rank runs each node across `ranks` MPI ranks: the front end,
   // master and resampler on rank 0; rank r > 0 holds casters of slab
