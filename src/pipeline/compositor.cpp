@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "pipeline/band_mail.h"
+#include "pipeline/early_mail.h"
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/square_parts.h"
@@ -30,10 +31,13 @@ class Compositor {
     for (;;) {
       Envelope e = t_.receive(node_);
       switch (msg::typeOf(e)) {
-        case msg::Type::FrameBegin: begin(msg::open<msg::FrameBegin>(e).spec); break;
-        case msg::Type::Segments: take(msg::open<msg::Segments>(e)); break;
-        case msg::Type::SquareRound: refine(e.from, msg::open<msg::SquareRound>(e)); break;
-        case msg::Type::RefinedPart: take(msg::open<msg::RefinedPart>(e)); break;
+        case msg::Type::FrameBegin:
+          begin(msg::open<msg::FrameBegin>(e).spec);
+          early_.release(spec_.frame, [this](int from, auto& m) { handle(from, m); });
+          break;
+        case msg::Type::Segments: handleOrHold(e.from, msg::open<msg::Segments>(e)); break;
+        case msg::Type::SquareRound: handleOrHold(e.from, msg::open<msg::SquareRound>(e)); break;
+        case msg::Type::RefinedPart: handleOrHold(e.from, msg::open<msg::RefinedPart>(e)); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -41,6 +45,13 @@ class Compositor {
   }
 
  private:
+  template <class M> void handleOrHold(int from, M m) {
+    if (!early_.hold(spec_.frame, from, m)) handle(from, m);
+  }
+  void handle(int, const msg::Segments& m) { take(m); }
+  void handle(int from, const msg::SquareRound& m) { refine(from, m); }
+  void handle(int, const msg::RefinedPart& m) { take(m); }
+
   void begin(const FrameSpec& spec) {
     if (spec.options.width != width_ || spec.options.height != height_) resize(spec);
     spec_ = spec;
@@ -250,6 +261,7 @@ class Compositor {
   int width_ = 0, height_ = 0, top_ = 0;
   std::vector<glm::vec4> samples_;
   std::vector<float> depth_;
+  EarlyMail<msg::Segments, msg::SquareRound, msg::RefinedPart> early_;  // parts of a frame not begun here yet
 };
 
 }  // namespace

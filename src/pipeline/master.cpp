@@ -73,9 +73,13 @@ class Master {
     stats_.handedOut.assign(map_.slabs, {});
     stats_.unitCost.assign(units, 0.0);
     stats_.unitCaster.assign(units, -1);
-    msg::FrameBegin fb{spec};
-    Bytes bytes = wire::encode(fb);
-    for (int n = 2; n < map_.count(); ++n) t_.send(NodeMap::kMaster, n, bytes);
+    // The casters start first, the compositors and the resampler after
+    // (what reaches those before their start waits there: EarlyMail): each
+    // wake-up on a machine with few cores can take the master's core, and
+    // the resampler's start (the image's allocation) and the compositors'
+    // used to keep the casters from the frame for most of a coarse frame.
+    const Bytes bytes = wire::encode(msg::FrameBegin{spec});
+    for (int c = 0; c < map_.casters; ++c) t_.send(NodeMap::kMaster, map_.caster(c), bytes);
     // Each caster's first two assignments go out behind the frame's start
     // (the largest first, one to each caster in turn): from then on a caster
     // finds the next one queued when it reports one done. It never idles for
@@ -86,6 +90,7 @@ class Master {
         const int slab = map_.slabOf(c);
         if (round == 0 || !queues_.at(std::size_t(slab)).empty()) handOut(map_.caster(c), slab);
       }
+    for (int n = NodeMap::kResampler; n < map_.caster(0); ++n) t_.send(NodeMap::kMaster, n, bytes);
     if (outstanding_ == 0 && refinementReports_ == 0) finish();
   }
 

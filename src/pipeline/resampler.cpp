@@ -6,6 +6,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "pipeline/early_mail.h"
 #include "pipeline/messages.h"
 #include "pipeline/nodes.h"
 #include "pipeline/reconstruction.h"
@@ -25,8 +26,15 @@ class Resampler {
     for (;;) {
       Envelope e = t_.receive(NodeMap::kResampler);
       switch (msg::typeOf(e)) {
-        case msg::Type::FrameBegin: begin(msg::open<msg::FrameBegin>(e).spec); break;
-        case msg::Type::BandDone: take(msg::open<msg::BandDone>(e)); break;
+        case msg::Type::FrameBegin:
+          begin(msg::open<msg::FrameBegin>(e).spec);
+          early_.release(spec_.frame, [this](int, const msg::BandDone& b) { take(b); });
+          break;
+        case msg::Type::BandDone: {
+          msg::BandDone b = msg::open<msg::BandDone>(e);
+          if (!early_.hold(spec_.frame, e.from, b)) take(b);
+          break;
+        }
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -112,6 +120,7 @@ class Resampler {
   msg::FrameDone out_;  // the display image
   int bandsMissing_ = 0;
   double compositeSeconds_ = 0;
+  EarlyMail<msg::BandDone> early_;  // bands of a frame not begun here yet
 };
 
 }  // namespace
