@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "analytic_volumes.h"
 #include "test_support.h"
 #include "vol2/vol2.h"
 
@@ -126,8 +127,10 @@ TEST(Pipeline, CheapUnitsGoOutTogetherAndMakeTheSameFrame) {
 }
 
 // Bytes by stage add up to all bytes, and follow the message sizes: each of
-// the slabs' casters sends a segment (at least 32 bytes) per sample, the
-// compositors and the resampler colour and depth (20 bytes) per pixel.
+// the slabs' casters sends a flag (a byte) per sample and a segment (at
+// least 32 bytes) for those that show something of its slab (at least one
+// slab's for each pixel the image shows), the compositors and the resampler
+// colour and depth (20 bytes) per pixel.
 TEST(Pipeline, BytesByStageAddUpAndFollowTheMessages) {
   vol2::Volume v = testVolume();
   vol2::RenderOptions o = optionsFor(v, "dvr");
@@ -136,7 +139,11 @@ TEST(Pipeline, BytesByStageAddUpAndFollowTheMessages) {
   const auto& b = f.stats.bytesByStage;
   EXPECT_EQ(b.frontEnd + b.master + b.casters + b.compositors + b.resampler, f.stats.bytesSent);
   const std::size_t pixels = std::size_t(o.width) * o.height;
-  EXPECT_GE(b.casters, 2 * pixels * 32);
+  const auto shown = std::size_t(std::count_if(f.image.rgba.begin(), f.image.rgba.end(),
+                                               [](const glm::vec4& p) { return p.a > 0; }));
+  EXPECT_GT(shown, pixels / 2);
+  EXPECT_GE(b.casters, 2 * pixels + shown * 32);
+  EXPECT_LE(b.casters, 2 * pixels * 33 + 4096);
   EXPECT_GE(b.compositors, pixels * 20);
   EXPECT_LT(b.compositors, pixels * 20 + 4096);
   EXPECT_GE(b.resampler, pixels * 20);
@@ -144,6 +151,28 @@ TEST(Pipeline, BytesByStageAddUpAndFollowTheMessages) {
   // the empty fields of geometry) and a few bytes per work unit
   const std::size_t nodes = 3 * 2 + 4 + 2;
   EXPECT_LT(b.master + b.frontEnd, pixels + 200 * nodes) << "control messages are small";
+}
+
+// A ray that shows nothing (a blob's transparent background in dvr) goes to
+// its compositor as a flag, not a segment, and the image is still the
+// renderer's: with one slab and with three (whose casters leave out what
+// composites to nothing). Mip, whose rays show the box's maximum wherever
+// they cross it, keeps the image too.
+TEST(Pipeline, RaysThatShowNothingAreLeftOutOfTheMail) {
+  vol2::Volume v = vol2::test::gaussianBlob(40, vol2::VoxelType::UInt8, 4.0);
+  for (const std::string mode : {"dvr", "mip"}) {
+    vol2::RenderOptions o = optionsFor(v, mode);
+    const vol2::Image direct = vol2::Renderer(v).render(vol2::Camera::fit(v), o);
+    const std::size_t pixels = std::size_t(o.width) * o.height;
+    for (int slabs : {1, 3}) {
+      vol2::Pipeline pipeline(v, {2, 4, slabs, vol2::Balance::Squares});
+      vol2::FrameResult f = pipeline.render(vol2::Camera::fit(v), o);
+      EXPECT_LE(maxChannelDifference(f.image, direct), 1.0f / 255) << mode << " slabs " << slabs;
+      // each position costs a byte, a segment 32 more: sent for fewer than a third of them
+      const double bytes = double(f.stats.bytesByStage.casters), third = double(slabs * pixels) * (1 + 32.0 / 3);
+      if (mode == "dvr") EXPECT_LT(bytes, third) << "slabs " << slabs;
+    }
+  }
 }
 
 // A volume whose material sits in one corner: the squares there cost most.

@@ -57,13 +57,14 @@ TEST(Wire, AFrameDescriptionSurvivesTheTrip) {
 }
 
 TEST(Wire, SegmentsSurviveTheTrip) {
-  msg::Segments m{7, 1, {{2, 4, 6, 5}, {0, 0, 1, 1}}, std::vector<RaySegment>(4)};
+  msg::Segments m{7, 1, {{2, 4, 6, 5}, {0, 0, 1, 1}}, {0, 1, 0, 0, 1, 0}, std::vector<RaySegment>(4)};
   for (int i = 0; i < 4; ++i) m.segments[i].rgba = glm::vec4(i, 0.5f, 0.25f, 1), m.segments[i].surfaces = 0x21;
   auto r = msg::decode<msg::Segments>(wire::encode(m));
   EXPECT_EQ(r.slab, 1);
   ASSERT_EQ(r.rects.size(), 2u);
   EXPECT_EQ(r.rects[0].x1, 6);
   EXPECT_EQ(r.rects[1].y1, 1);
+  EXPECT_EQ(r.omitted, m.omitted);
   ASSERT_EQ(r.segments.size(), 4u);
   EXPECT_EQ(r.segments[3].rgba, glm::vec4(3, 0.5f, 0.25f, 1));
   EXPECT_EQ(r.segments[2].surfaces, 0x21u);

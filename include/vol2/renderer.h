@@ -74,6 +74,13 @@ enum class Compositing { Over, Maximum };
 // that a single-slab renderer would have given (up to rounding and early
 // termination).
 // Sorts `segments` in place. (Inline: compositors call it for every sample.)
+// A segment that starts nowhere (an interpolated one may not be): it adds
+// nothing to its ray, and compositeSegments passes it over, as it does
+// RaySegment{}.
+inline bool isEmpty(const RaySegment& s) {
+  return s.start == std::numeric_limits<float>::infinity() && s.rgba.a == 0 && s.value < 0;
+}
+
 inline RaySegment compositeSegments(std::span<RaySegment> segments, Compositing rule) {
   // a handful of slabs, mostly in order already: insertion sort
   for (std::size_t i = 1; i < segments.size(); ++i)
@@ -82,8 +89,7 @@ inline RaySegment compositeSegments(std::span<RaySegment> segments, Compositing 
   RaySegment out;
   int crossings = 0;
   for (const RaySegment& s : segments) {
-    // a segment that starts nowhere is empty (an interpolated one may not be)
-    if (s.start == std::numeric_limits<float>::infinity() && s.rgba.a == 0 && s.value < 0) continue;
+    if (isEmpty(s)) continue;
     out.start = std::min(out.start, s.start);
     if (rule == Compositing::Maximum) {
       if (s.value > out.value) out.rgba = s.rgba, out.depth = s.depth, out.value = s.value;

@@ -93,7 +93,7 @@ class Caster {
       frame_.emplace(renderer_->prepare(spec.camera, spec.options));
     }
     // what an abandoned frame left unsent is dropped with it
-    segments_ = BandMail(map_, msg::Segments{spec.frame, slab_, {}, {}});
+    segments_ = BandMail(map_, msg::Segments{spec.frame, slab_, {}, {}, {}});
     squares_ = BandMail(map_, msg::RefinedPart{spec.frame, {}, {}, {}, {}});
   }
 
@@ -152,31 +152,48 @@ class Caster {
       SampleRect part = rect.intersect(bandRect(grid_, band, map_.compositors));
       if (part.empty()) continue;
       msg::Segments& m = mail.to(band);
-      if (const std::size_t n = castPart(part, stats, m.segments, castBefore); n > 0)
-        m.rects.push_back(part), rays += n;
+      if (const std::size_t n = castPart(part, stats, m, castBefore); n > 0) m.rects.push_back(part), rays += n;
     }
     return rays;
   }
 
   // The samples of `part` this frame casts, in row-major order (as a
   // Segments message holds them), cast a block of 4x4 positions at a time
-  // (castInBlocks) and appended to `out`; returns how many.
-  std::size_t castPart(const SampleRect& part, RenderStats& stats, std::vector<RaySegment>& out,
-                       const CastMask* castBefore) const {
+  // (castInBlocks) into `cast_`, then added to `m`: each position's omitted
+  // flag, and its segment unless omissible; returns how many positions.
+  std::size_t castPart(const SampleRect& part, RenderStats& stats, msg::Segments& m, const CastMask* castBefore) {
     const int width = part.x1 - part.x0;
     std::vector<int> slot;  // where each position's segment goes
-    const int count = castSlots(spec_, part, slot, castBefore);
-    const std::size_t first = out.size();
-    out.resize(first + std::size_t(count));
-    if (!frame_) return std::size_t(count);
+    const auto count = std::size_t(castSlots(spec_, part, slot, castBefore));
+    if (!frame_) {  // by-passed: the messages as large as they would be without omissions
+      m.omitted.resize(m.omitted.size() + count, 0);
+      m.segments.resize(m.segments.size() + count);
+      return count;
+    }
+    cast_.resize(std::max(cast_.size(), count));
     castInBlocks(
         part.x0, part.y0, part.x1, part.y1, grid_.spacing,
         [&](int x, int y) { return std::ptrdiff_t(slot[std::size_t(y - part.y0) * width + (x - part.x0)]); },
         [&](const double* px, const double* py, int n, RaySegment* segments) {
           frame_->castMany(px, py, n, segments, stats);
         },
-        [&](std::ptrdiff_t to, const RaySegment& segment) { out[first + std::size_t(to)] = segment; });
-    return std::size_t(count);
+        [&](std::ptrdiff_t to, const RaySegment& segment) { cast_[std::size_t(to)] = segment; });
+    for (std::size_t k = 0; k < count; ++k) {
+      const bool omit = omissible(cast_[k]);
+      m.omitted.push_back(omit);
+      if (!omit) m.segments.push_back(cast_[k]);
+    }
+    return count;
+  }
+
+  // Whether a segment can stay out of the compositor's mail, which then
+  // takes RaySegment{} for it, to the same effect: with one slab the
+  // compositor keeps of each ray's only segment its colour and depth, and
+  // one of no colour and no depth composites to what RaySegment{} does
+  // (nothing); with several, those that compositeSegments passes over.
+  bool omissible(const RaySegment& s) const {
+    if (map_.slabs > 1) return isEmpty(s);
+    return s.rgba == glm::vec4(0) && s.depth == std::numeric_limits<float>::infinity();
   }
 
   // The square with its replicated far edges (shared with the neighbours, so
@@ -248,6 +265,7 @@ class Caster {
   static constexpr std::size_t kMailSamples = 16384;  // 512 KB of segments: four full-resolution squares
   BandMail<msg::Segments> segments_;  // what this frame's units gave each band, not sent yet
   BandMail<msg::RefinedPart> squares_;
+  std::vector<RaySegment> cast_;  // castPart's segments of a part, before they go to the mail
 };
 
 }  // namespace

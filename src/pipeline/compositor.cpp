@@ -106,13 +106,15 @@ class Compositor {
         !std::all_of(m.rects.begin(), m.rects.end(), [&](const SampleRect& r) { return r.inside(rect_); }))
       throw std::runtime_error("segments outside the band");
     if (slot_.empty()) throw std::runtime_error("segments in a frame whose squares arrive finished");
-    std::size_t i = 0;
+    if (std::size_t(std::count(m.omitted.begin(), m.omitted.end(), 0)) != m.segments.size())
+      throw std::runtime_error("segments miscounted");
+    std::size_t k = 0, i = 0;  // the position among those cast, its segment
     for (const SampleRect& r : m.rects)
-      for (int y = r.y0; y < r.y1 && i < m.segments.size(); ++y)
-        for (int x = r.x0; x < r.x1 && i < m.segments.size(); ++x) {
+      for (int y = r.y0; y < r.y1 && k < m.omitted.size(); ++y)
+        for (int x = r.x0; x < r.x1 && k < m.omitted.size(); ++x) {
           int slot = slot_[local(x, y)];
           if (slot < 0) continue;
-          RaySegment segment = m.segments[i++];
+          RaySegment segment = m.omitted[k++] ? RaySegment{} : m.segments[i++];
           if (!direct_) {
             parts_[std::size_t(slot) * map_.slabs + m.slab] = segment;
             continue;
@@ -120,7 +122,7 @@ class Compositor {
           const RaySegment c = compositeSegments({&segment, 1}, compositing_);
           samples_[pixel(x, y)] = c.rgba, depth_[pixel(x, y)] = c.depth;
         }
-    missing_ -= std::min(missing_, m.segments.size());
+    missing_ -= std::min(missing_, m.omitted.size());
     if (missing_ == 0) finish();
   }
 

@@ -52,8 +52,13 @@ struct Segments {
   std::uint64_t frame = 0;
   int slab = 0;
   std::vector<SampleRect> rects;
+  // One per position the frame casts in `rects` (in their order): 1 where
+  // its segment was left out, as one the compositor would make nothing of
+  // (Caster::omissible: most rays of a sparse volume's dvr frame); the
+  // compositor takes RaySegment{} for it. `segments` holds the others'.
+  std::vector<std::uint8_t> omitted;
   std::vector<RaySegment> segments;
-  template <class A> void fields(A& a) { a(frame, slab, rects, segments); }
+  template <class A> void fields(A& a) { a(frame, slab, rects, omitted, segments); }
 };
 
 // Adaptive sampling with slabs (FrameSpec::refinesOnCompositors): every slab
