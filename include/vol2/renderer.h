@@ -70,10 +70,6 @@ struct Slab {
 // How the segments of one ray, from several slabs, combine into its sample.
 enum class Compositing { Over, Maximum };
 
-// Combine one ray's segments, sorted front to back by `start`, into the value
-// that a single-slab renderer would have given (up to rounding and early
-// termination).
-// Sorts `segments` in place. (Inline: compositors call it for every sample.)
 // A segment that starts nowhere (an interpolated one may not be): it adds
 // nothing to its ray, and compositeSegments passes it over, as it does
 // RaySegment{}.
@@ -81,6 +77,10 @@ inline bool isEmpty(const RaySegment& s) {
   return s.start == std::numeric_limits<float>::infinity() && s.rgba.a == 0 && s.value < 0;
 }
 
+// Combine one ray's segments, sorted front to back by `start`, into the value
+// that a single-slab renderer would have given (up to rounding and early
+// termination).
+// Sorts `segments` in place. (Inline: compositors call it for every sample.)
 inline RaySegment compositeSegments(std::span<RaySegment> segments, Compositing rule) {
   // a handful of slabs, mostly in order already: insertion sort
   for (std::size_t i = 1; i < segments.size(); ++i)

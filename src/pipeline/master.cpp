@@ -74,10 +74,10 @@ class Master {
     stats_.unitCost.assign(units, 0.0);
     stats_.unitCaster.assign(units, -1);
     // The casters start first, the compositors and the resampler after
-    // (what reaches those before their start waits there: EarlyMail): each
-    // wake-up on a machine with few cores can take the master's core, and
-    // the resampler's start (the image's allocation) and the compositors'
-    // used to keep the casters from the frame for most of a coarse frame.
+    // (what reaches those before their start waits there: EarlyMail): on a
+    // machine with few cores each wake-up can take the master's core, and
+    // starting the resampler (its new image) and the compositors first kept
+    // the casters waiting up to half of a coarse frame.
     const Bytes bytes = wire::encode(msg::FrameBegin{spec});
     for (int c = 0; c < map_.casters; ++c) t_.send(NodeMap::kMaster, map_.caster(c), bytes);
     // Each caster's first two assignments go out behind the frame's start
