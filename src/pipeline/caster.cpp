@@ -163,8 +163,7 @@ class Caster {
   // flag, and its segment unless omissible; returns how many positions.
   std::size_t castPart(const SampleRect& part, RenderStats& stats, msg::Segments& m, const CastMask* castBefore) {
     const int width = part.x1 - part.x0;
-    std::vector<int> slot;  // where each position's segment goes
-    const auto count = std::size_t(castSlots(spec_, part, slot, castBefore));
+    const auto count = std::size_t(castSlots(spec_, part, slot_, castBefore));
     if (!frame_) {  // by-passed: the messages as large as they would be without omissions
       m.omitted.resize(m.omitted.size() + count, 0);
       m.segments.resize(m.segments.size() + count);
@@ -173,7 +172,7 @@ class Caster {
     cast_.resize(std::max(cast_.size(), count));
     castInBlocks(
         part.x0, part.y0, part.x1, part.y1, grid_.spacing,
-        [&](int x, int y) { return std::ptrdiff_t(slot[std::size_t(y - part.y0) * width + (x - part.x0)]); },
+        [&](int x, int y) { return std::ptrdiff_t(slot_[std::size_t(y - part.y0) * width + (x - part.x0)]); },
         [&](const double* px, const double* py, int n, RaySegment* segments) {
           frame_->castMany(px, py, n, segments, stats);
         },
@@ -265,7 +264,10 @@ class Caster {
   static constexpr std::size_t kMailSamples = 16384;  // 512 KB of segments: four full-resolution squares
   BandMail<msg::Segments> segments_;  // what this frame's units gave each band, not sent yet
   BandMail<msg::RefinedPart> squares_;
-  std::vector<RaySegment> cast_;  // castPart's segments of a part, before they go to the mail
+  // castPart's, kept from part to part: where each position's segment goes,
+  // and the part's segments before they go to the mail
+  std::vector<int> slot_;
+  std::vector<RaySegment> cast_;
 };
 
 }  // namespace
