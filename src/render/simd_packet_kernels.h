@@ -25,14 +25,18 @@ struct PacketWalk {
 
   const PacketRays& P;
   FV ox, oy, oz, dx, dy, dz, t0, step;
+  // reciprocals of the direction and the step, for leaps: a product where a
+  // quotient would cost as much as the rest of an iteration
+  FV perDx, perDy, perDz, perStep;
   IV k, last;
   unsigned going = 0;  // lanes whose ray has samples left
   IV skipped = V::seti(0);
 
   explicit PacketWalk(const PacketRays& P)
       : P(P), ox(V::loadu(P.ox)), oy(V::loadu(P.oy)), oz(V::loadu(P.oz)), dx(V::loadu(P.dx)), dy(V::loadu(P.dy)),
-        dz(V::loadu(P.dz)), t0(V::loadu(P.t0)), step(V::set(P.step)), k(V::loadui(P.first)),
-        last(V::loadui(P.last)), going(V::greateri(V::addi(last, V::seti(1)), k)) {}
+        dz(V::loadu(P.dz)), t0(V::loadu(P.t0)), step(V::set(P.step)), perDx(V::div(V::set(1.0f), dx)),
+        perDy(V::div(V::set(1.0f), dy)), perDz(V::div(V::set(1.0f), dz)), perStep(V::set(1.0f / P.step)),
+        k(V::loadui(P.first)), last(V::loadui(P.last)), going(V::greateri(V::addi(last, V::seti(1)), k)) {}
 
   // RayWalk::distance and RayWalk::at of each lane's sample k
   FV distance() const { return V::add(t0, V::mul(V::toFloat(k), step)); }
@@ -45,19 +49,21 @@ struct PacketWalk {
   // `reach` cells from it) go on at the first sample at or past the exit of
   // that block of cells instead, less a hundredth of a step: the samples
   // passed over lie that far inside it, beyond any rounding of their
-  // positions (a sample taken inside it adds nothing).
+  // positions or of the leap's reciprocals (a sample taken inside it adds
+  // nothing, so a leap a sample short or long of the exact one gives the
+  // same image).
   void next(unsigned useless, const Lanes<V>& L, IV reach) {
     IV after = V::addi(k, V::seti(1));
     if (useless) {
-      auto exitOf = [&](int a, FV o, FV d) {  // t of the block's face ahead along axis a
+      auto exitOf = [&](int a, FV o, FV d, FV perD) {  // t of the block's face ahead along axis a
         const unsigned up = V::greater(d, V::set(0.0f)), still = V::equal(d, V::set(0.0f));
         const IV high = V::template slli<3>(V::addi(L.cellAt[a], reach));                    // cell + reach
         const IV low = V::template slli<3>(V::addi(V::subi(L.cellAt[a], reach), V::seti(1)));  // cell - reach + 1
         const FV plane = V::choose(up, V::toFloat(high), V::toFloat(low));
-        return V::choose(still, V::set(kInf), V::div(V::sub(plane, o), d));
+        return V::choose(still, V::set(kInf), V::mul(V::sub(plane, o), perD));
       };
-      const FV exit = V::min(exitOf(0, ox, dx), V::min(exitOf(1, oy, dy), exitOf(2, oz, dz)));
-      const FV exitK = V::min(V::sub(V::div(V::sub(exit, t0), step), V::set(0.01f)), V::set(float(1 << 30)));
+      const FV exit = V::min(exitOf(0, ox, dx, perDx), V::min(exitOf(1, oy, dy, perDy), exitOf(2, oz, dz, perDz)));
+      const FV exitK = V::min(V::sub(V::mul(V::sub(exit, t0), perStep), V::set(0.01f)), V::set(float(1 << 30)));
       const IV leap = V::mini(V::maxi(after, V::ceil(exitK)), V::addi(last, V::seti(1)));
       skipped = V::addi(skipped, V::choosei(useless, V::subi(leap, after), V::seti(0)));
       after = V::choosei(useless, leap, after);
