@@ -49,9 +49,8 @@ struct PacketWalk {
   // `reach` cells from it) go on at the first sample at or past the exit of
   // that block of cells instead, less a hundredth of a step: the samples
   // passed over lie that far inside it, beyond any rounding of their
-  // positions or of the leap's reciprocals (a sample taken inside it adds
-  // nothing, so a leap a sample short or long of the exact one gives the
-  // same image).
+  // positions or of the reciprocals the leap is worked out by (a sample
+  // taken inside it adds nothing).
   void next(unsigned useless, const Lanes<V>& L, IV reach) {
     IV after = V::addi(k, V::seti(1));
     if (useless) {
