@@ -54,6 +54,16 @@ TEST(EarlyMail, ThePresentAndThePastAreNotHeld) {
   EXPECT_TRUE(log.lines.empty());
 }
 
+TEST(EarlyMail, DeliverHandsOnNowOrHoldsForItsFrame) {
+  EarlyMail<Part> early;
+  Log log;
+  early.deliver(6, 2, Part{6, 1}, log);  // its frame: handled at once
+  early.deliver(6, 3, Part{7, 2}, log);  // the next: held
+  EXPECT_EQ(log.lines, (std::vector<std::string>{"2:part 1"}));
+  early.release(7, log);
+  EXPECT_EQ(log.lines, (std::vector<std::string>{"2:part 1", "3:part 2"}));
+}
+
 TEST(EarlyMail, AReleaseKeepsLaterFramesAndDropsEarlierOnes) {
   EarlyMail<Part> early;
   Part a{2, 1}, b{3, 2}, c{4, 3};

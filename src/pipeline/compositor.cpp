@@ -28,16 +28,21 @@ class Compositor {
       : t_(t), map_(map), band_(band), node_(map.compositor(band)) {}
 
   void run() {
+    auto handler = [this](int from, auto& m) { handle(from, m); };
     for (;;) {
       Envelope e = t_.receive(node_);
       switch (msg::typeOf(e)) {
         case msg::Type::FrameBegin:
           begin(msg::open<msg::FrameBegin>(e).spec);
-          early_.release(spec_.frame, [this](int from, auto& m) { handle(from, m); });
+          early_.release(spec_.frame, handler);
           break;
-        case msg::Type::Segments: handleOrHold(e.from, msg::open<msg::Segments>(e)); break;
-        case msg::Type::SquareRound: handleOrHold(e.from, msg::open<msg::SquareRound>(e)); break;
-        case msg::Type::RefinedPart: handleOrHold(e.from, msg::open<msg::RefinedPart>(e)); break;
+        case msg::Type::Segments: early_.deliver(spec_.frame, e.from, msg::open<msg::Segments>(e), handler); break;
+        case msg::Type::SquareRound:
+          early_.deliver(spec_.frame, e.from, msg::open<msg::SquareRound>(e), handler);
+          break;
+        case msg::Type::RefinedPart:
+          early_.deliver(spec_.frame, e.from, msg::open<msg::RefinedPart>(e), handler);
+          break;
         case msg::Type::Shutdown: return;
         default: break;
       }
@@ -45,9 +50,6 @@ class Compositor {
   }
 
  private:
-  template <class M> void handleOrHold(int from, M m) {
-    if (!early_.hold(spec_.frame, from, m)) handle(from, m);
-  }
   void handle(int, const msg::Segments& m) { take(m); }
   void handle(int from, const msg::SquareRound& m) { refine(from, m); }
   void handle(int, const msg::RefinedPart& m) { take(m); }

@@ -24,6 +24,10 @@ class EarlyMail {
     held_.push_back({from, std::move(m)});
     return true;
   }
+  // Hands `m` to handle(from, m) now, or holds it for its frame.
+  template <class T, class F> void deliver(std::uint64_t begun, int from, T m, F&& handle) {
+    if (!hold(begun, from, m)) handle(from, m);
+  }
   // Hands each held message of frame `begun` to handle(from, message), in
   // the order they came; drops those of earlier frames.
   template <class F> void release(std::uint64_t begun, F&& handle) {

@@ -23,18 +23,15 @@ class Resampler {
   Resampler(Transport& t, const NodeMap& map) : t_(t), map_(map) {}
 
   void run() {
+    auto handler = [this](int, const msg::BandDone& b) { take(b); };
     for (;;) {
       Envelope e = t_.receive(NodeMap::kResampler);
       switch (msg::typeOf(e)) {
         case msg::Type::FrameBegin:
           begin(msg::open<msg::FrameBegin>(e).spec);
-          early_.release(spec_.frame, [this](int, const msg::BandDone& b) { take(b); });
+          early_.release(spec_.frame, handler);
           break;
-        case msg::Type::BandDone: {
-          msg::BandDone b = msg::open<msg::BandDone>(e);
-          if (!early_.hold(spec_.frame, e.from, b)) take(b);
-          break;
-        }
+        case msg::Type::BandDone: early_.deliver(spec_.frame, e.from, msg::open<msg::BandDone>(e), handler); break;
         case msg::Type::Shutdown: return;
         default: break;
       }
