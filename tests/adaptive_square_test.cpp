@@ -3,6 +3,7 @@
 // images whose every position is known exactly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iostream>
@@ -481,6 +482,54 @@ TEST(AdaptiveSquare, ReplicatedEdgesHaveNoSeams) {
   int castOnEdge = 0;
   for (int t = 0; t <= 64; ++t) castOnEdge += left.wasCast(64, t);
   EXPECT_GT(castOnEdge, 5 + 4);
+}
+
+// ---------------------------------------------------------------------------
+// Rows and columns alike: both rules are stated for edges, lines and cells
+// without a preferred axis, so the transposed image is sampled as the
+// transpose. Values in 1/256 steps keep every mean of the fills exact,
+// whatever the order of its terms, so the squares agree bit for bit.
+
+float inSteps(double v) { return float(std::round(std::clamp(v, 0.0, 1.0) * 256.0) / 256.0); }
+
+Image transposed(const Image& img) {
+  return [img](double x, double y) { return img(y, x); };
+}
+
+TEST(AdaptiveSquare, RowsAndColumnsAreDecidedAlike) {
+  // a texture of crests and slopes in every direction, a faint line (through
+  // lattice positions (16, 0) and (32, 40)), an
+  // off-centre disc with a code, none of them symmetric about the diagonal
+  Image texture = [](double x, double y) {
+    const double v = 0.5 + 0.2 * std::sin(x / 3.1 + 0.7) * std::cos(y / 4.3) + 0.15 * std::sin((x + 2 * y) / 5.7);
+    return sample({inSteps(v), inSteps(v * v), inSteps(1.0 - v), 1.0f});
+  };
+  Image faintLine = [](double x, double y) {
+    const float v = std::fabs(x - 0.4 * y - 16.0) <= 1.0 ? inSteps(0.58) : 0.5f;
+    return sample({v, v, v, 1.0f});
+  };
+  Image codedDisc = [](double x, double y) {
+    const bool in = (x - 41) * (x - 41) + (y - 23.5) * (y - 23.5) <= 15 * 15;
+    return sample(in ? glm::vec4(inSteps(0.3 + x / 256.0), 0.5f, 0.5f, 1.0f) : kBlack, in ? 0x2u : 0x1u);
+  };
+  const struct {
+    Image image;
+    bool edges;  // refined by its edges, not only by the peak rule (which full subdivision has not)
+  } images[] = {{texture, true}, {faintLine, false}, {codedDisc, true}};
+  for (auto mode : {Subdivision::Full, Subdivision::Partial})
+    for (int coarse : {16, 4})
+      for (const auto& [img, edges] : images) {
+        const auto a = sampleImage(img, 64, coarse, mode, 0.1f, true);
+        const auto t = sampleImage(transposed(img), 64, coarse, mode, 0.1f, true);
+        if (edges || mode == Subdivision::Partial)  // something was refined
+          EXPECT_GT(a.raysCast, (64 / coarse + 1) * (64 / coarse + 1));
+        int unlike = 0;
+        for (int y = 0; y <= 64; ++y)
+          for (int x = 0; x <= 64; ++x)
+            unlike += a.wasCast(x, y) != t.wasCast(y, x) || a.at(x, y).rgba != t.at(y, x).rgba ||
+                      a.at(x, y).surfaces != t.at(y, x).surfaces;
+        EXPECT_EQ(unlike, 0) << "mode " << int(mode) << ", coarse " << coarse;
+      }
 }
 
 TEST(AdaptiveSquare, FullSubdivisionCanDisagreeOnASharedEdge) {
