@@ -498,8 +498,8 @@ Image transposed(const Image& img) {
 
 TEST(AdaptiveSquare, RowsAndColumnsAreDecidedAlike) {
   // a texture of crests and slopes in every direction, a faint line (through
-  // lattice positions (16, 0) and (32, 40)), an
-  // off-centre disc with a code, none of them symmetric about the diagonal
+  // the lattice positions (16, 0) and (32, 40)) and an off-centre disc with a
+  // code, none of them symmetric about the diagonal
   Image texture = [](double x, double y) {
     const double v = 0.5 + 0.2 * std::sin(x / 3.1 + 0.7) * std::cos(y / 4.3) + 0.15 * std::sin((x + 2 * y) / 5.7);
     return sample({inSteps(v), inSteps(v * v), inSteps(1.0 - v), 1.0f});
